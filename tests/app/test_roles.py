@@ -31,6 +31,12 @@ ALLOWED: dict[tuple[str, str], set[str]] = {
     ("GET", "/api/v1/encounters/{name}/decisions"): READ,
     ("GET", "/api/v1/encounters/{name}/tracks/{kind}"): READ,
     ("GET", "/api/v1/encounters/{name}/export"): READ,
+    ("GET", "/api/v1/encounters/{name}/timeline"): READ,
+    # what-if replay writes nothing to the log: every read role may run one (bounded, queued, cached)
+    ("GET", "/api/v1/whatif/settings"): READ,
+    ("POST", "/api/v1/encounters/{name}/whatif"): READ,
+    ("GET", "/api/v1/encounters/{name}/whatif/{run_id}"): READ,
+    ("GET", "/api/v1/encounters/{name}/whatif/{run_id}/beliefs/at"): READ,
     ("GET", "/api/v1/beliefs/latest"): READ,
     ("GET", "/api/v1/uav/state"): READ,
     ("POST", "/api/v1/uav/commands"): OPERATOR,
@@ -41,7 +47,7 @@ ALLOWED: dict[tuple[str, str], set[str]] = {
     ("POST", "/api/v1/proposals/{pid}/approve"): OPERATOR,
     ("POST", "/api/v1/proposals/{pid}/reject"): OPERATOR,
 }
-PUBLIC = {("GET", "/api/health"), ("GET", "/")}
+PUBLIC = {("GET", "/api/health"), ("GET", "/"), ("GET", "/replay")}
 
 BODIES: dict[str, Any] = {
     "/api/ingest/acoustic": batch(),
@@ -87,7 +93,9 @@ def test_every_route_is_classified(client: Any) -> None:
 
 
 def _call(client: Any, method: str, path: str, headers: dict[str, str]) -> int:
-    url = path.replace("{pid}", "p-none").replace("{name}", "test").replace("{kind}", "boat")
+    url = (
+        path.replace("{pid}", "p-none").replace("{name}", "test").replace("{kind}", "boat").replace("{run_id}", "wnone")
+    )
     if path == "/api/ingest/nmea":
         return int(client.request(method, url, content=b"$GPGGA*00", headers=headers).status_code)
     return int(client.request(method, url, json=BODIES.get(path), headers=headers).status_code)

@@ -21,7 +21,7 @@ from rendezvous.adapters.nmea import NmeaAssembler
 from rendezvous.app.auth import Tokens
 from rendezvous.app.checkpoint import CheckPoint
 from rendezvous.app.proposal_desk import ProposalDesk
-from rendezvous.app.routes import events, health, ingest, proposals, science, uav, ws
+from rendezvous.app.routes import events, health, ingest, proposals, science, uav, whatif, ws
 from rendezvous.app.runtime import Runtime
 from rendezvous.app.udp import open_inputs
 
@@ -70,7 +70,7 @@ def create_app(
     app.state.proposal_desk = ProposalDesk(runtime, app.state.checkpoint)
     runtime.observers.append(app.state.proposal_desk.on_event)
     app.state.nmea = NmeaAssembler(source="nmea")
-    for module in (health, ingest, events, science, uav, proposals, ws):
+    for module in (health, ingest, events, science, uav, proposals, whatif, ws):
         app.include_router(module.router)
     if frontend_dir is not None and (frontend_dir / "index.html").is_file():
         app.mount("/", StaticFiles(directory=frontend_dir, html=True), name="console")

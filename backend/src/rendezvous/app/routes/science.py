@@ -9,6 +9,7 @@ from fastapi import APIRouter, HTTPException, Path, Query, Request
 from fastapi.responses import Response
 
 from rendezvous.app.auth import ReadRole
+from rendezvous.app.replay_timeline import MARK_TYPES, snapshot_times, timeline
 from rendezvous.app.routes.events import BBoxQ, LimitQ, SinceQ, TFromQ, TToQ, TypeQ, rows, scan
 from rendezvous.app.science import DECISION_TYPES, to_csv, to_geojson, track, track_geojson
 
@@ -147,6 +148,17 @@ def export(
     if format == "geojson":
         return Response(json.dumps(to_geojson(evs)), media_type="application/geo+json")
     return Response(to_csv(evs), media_type="text/csv", headers=_attachment(f"{name}-{'-'.join(type)}.csv"))
+
+
+@router.get(
+    "/timeline",
+    summary="Replay timeline: marks (status changes, proposals, resolutions, commands, operator actions, advice), "
+    "belief spans and the (t, seq) of every belief snapshot",
+)
+def encounter_timeline(name: NameP, request: Request, role: ReadRole, t_from: TFromQ = None, t_to: TToQ = None) -> Any:
+    enc = _encounter(request, name)
+    evs = _all(request, name, list(MARK_TYPES), t_from, t_to)
+    return timeline(enc, evs, snapshot_times(request.app.state.runtime.store, name, t_from, t_to))
 
 
 def _attachment(filename: str) -> dict[str, str]:

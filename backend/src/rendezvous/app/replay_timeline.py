@@ -1,0 +1,130 @@
+"""The timeline of an encounter for browser replay: marks (status changes, decisions, commands) and snapshot times.
+
+Pure functions over stored events (the routes fetch them), and `snapshot_times` (one narrow SQL read, so the
+timeline never loads the snapshots' particle clouds). Times are the events' `t` (UTC / trace seconds).
+A mark is `{t, seq, kind, belief, label}`: `kind` one of status | proposal | resolution | command | operator |
+advice | sighting; `belief` the whale group it is about (belief id) or null.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from typing import Any
+
+from sqlalchemy import select
+
+from rendezvous.adapters.store_schema import events as events_table
+from rendezvous.app.pipeline_types import StoredEvent
+
+MARK_TYPES = (
+    "belief_status",
+    "proposal",
+    "proposal_resolution",
+    "uav_command",
+    "operator_action",
+    "maneuver_advice",
+    "last_seen_diving",
+)
+MAX_MARKS = 5000
+MAX_SNAPSHOTS = 50_000
+_KIND = {
+    "belief_status": "status",
+    "proposal": "proposal",
+    "proposal_resolution": "resolution",
+    "uav_command": "command",
+    "operator_action": "operator",
+    "maneuver_advice": "advice",
+    "last_seen_diving": "sighting",
+}
+_COMMAND_SHOWN = frozenset({"checked", "refused", "acked", "denied", "timeout", "failed"})
+
+
+def _text(x: Any, limit: int = 120) -> str:
+    return str(x)[:limit] if x is not None else ""
+
+
+def _label(ev: StoredEvent) -> tuple[str, str | None] | None:
+    """(label, belief id) of one event, or None when it is not worth a mark."""
+    p = ev.payload
+    if ev.type == "belief_status":
+        prev = p.get("previous")
+        move = f"{prev} → {p.get('status')}" if p.get("event") == "changed" else f"{p.get('event')} ({p.get('status')})"
+        return f"{p.get('id')}: {move} · {_text(p.get('reason'), 60)}", _text(p.get("id"), 64) or None
+    if ev.type == "proposal":
+        return f"proposal {p.get('action')} ({p.get('kind')}) · {_text(p.get('reason'), 80)}", p.get("group_id")
+    if ev.type == "proposal_resolution":
+        by = f" by {p.get('resolved_by')}" if p.get("resolved_by") else ""
+        return f"proposal {p.get('id')} {p.get('status')}{by}", None
+    if ev.type == "uav_command":
+        if p.get("stage") not in _COMMAND_SHOWN:
+            return None
+        reason = f" · {_text(p.get('reason'), 60)}" if p.get("reason") else ""
+        return f"UAV {p.get('kind')} {p.get('stage')} ({p.get('origin')}){reason}", None
+    if ev.type == "operator_action":
+        return f"{p.get('role')}: {p.get('action')}", None
+    if ev.type == "maneuver_advice":
+        return f"maneuver: {p.get('action')} · {_text(p.get('reason'), 60)}", p.get("belief")
+    if ev.type == "last_seen_diving":
+        return f"sighting: diving {p.get('range_m')} m at {p.get('bearing_deg')}°", None
+    return None
+
+
+def marks(events: Iterable[StoredEvent], limit: int = MAX_MARKS) -> tuple[list[dict[str, Any]], bool]:
+    """Timeline marks of events in seq order (at most `limit`; True when some were left off)."""
+    out: list[dict[str, Any]] = []
+    for ev in events:
+        made = _label(ev)
+        if made is None:
+            continue
+        if len(out) >= limit:
+            return out, True
+        label, belief = made
+        out.append({"t": ev.t, "seq": ev.seq, "kind": _KIND[ev.type], "belief": belief, "label": label})
+    return out, False
+
+
+def belief_spans(events: Iterable[StoredEvent]) -> list[dict[str, Any]]:
+    """Per belief id: first and last time it is mentioned by a status event, and its last status."""
+    spans: dict[str, dict[str, Any]] = {}
+    for ev in events:
+        if ev.type != "belief_status":
+            continue
+        bid = str(ev.payload.get("id"))
+        span = spans.setdefault(bid, {"id": bid, "first_t": ev.t, "last_t": ev.t, "status": None, "retired_t": None})
+        span["last_t"] = ev.t
+        span["status"] = ev.payload.get("status")
+        if ev.payload.get("event") == "retired":
+            span["retired_t"] = ev.t
+    return list(spans.values())
+
+
+def timeline(
+    encounter: dict[str, Any], mark_events: list[StoredEvent], snapshot_times: list[tuple[int, float]]
+) -> dict[str, Any]:
+    """The timeline document served by GET /api/v1/encounters/{name}/timeline."""
+    found, cut = marks(mark_events)
+    return {
+        "encounter": encounter["name"],
+        "t_min": encounter.get("t_min"),
+        "t_max": encounter.get("t_max"),
+        "events": encounter.get("events"),
+        "marks": found,
+        "marks_truncated": cut,
+        "beliefs": belief_spans(mark_events),
+        "snapshots": [[t, seq] for seq, t in snapshot_times],
+    }
+
+
+def snapshot_times(store: Any, encounter: str, t_from: float | None, t_to: float | None) -> list[tuple[int, float]]:
+    """(seq, t) of an encounter's belief snapshots, oldest first (at most MAX_SNAPSHOTS)."""
+    col = events_table.c
+    q = select(col.seq, col.t).where(
+        col.encounter_id == store.ensure_encounter_id(encounter), col.type == "belief_snapshot"
+    )
+    if t_from is not None:
+        q = q.where(col.t >= t_from)
+    if t_to is not None:
+        q = q.where(col.t <= t_to)
+    with store.engine.connect() as conn:
+        found = conn.execute(q.order_by(col.seq).limit(MAX_SNAPSHOTS)).all()
+    return [(int(s), float(t)) for s, t in found]
