@@ -1,6 +1,7 @@
 """Websocket fan-out: one snapshot on connect, then every event, with bounded per-client queues.
 
-Runs on the asyncio loop. Events arrive from the dispatcher thread through
+Runs on the asyncio loop. A `belief_snapshot` event's message also carries the
+view's `dive_clocks` (derived, not logged). Events arrive from the dispatcher thread through
 `publish_threadsafe`; each is folded into the `LiveView`, serialised once and
 put on every client's queue. Messages carry the hub's publication sequence
 `seq` (monotonic in delivery order). A client whose queue overflows is not
@@ -72,6 +73,8 @@ class Hub:
             "server_time": self.clock(),
             "event": {"seq": ev.seq, "type": ev.type, "t": ev.t, "payload": ev.payload},
         }
+        if ev.type == "belief_snapshot":
+            msg["dive_clocks"] = self.view.dive_clocks()  # derived for display (app/dive_clock.py)
         text = json.dumps(msg, separators=(",", ":"))
         self._buffer.append((self.seq, text))
         for c in self.clients:

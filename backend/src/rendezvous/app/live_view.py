@@ -3,7 +3,10 @@
 It holds what a tablet needs on connect (recent boat track, recent acoustic
 bearing pairs, the latest beliefs, UAV state, pending proposals, advice). It
 only reflects real events: with no estimator output there are no beliefs.
-Used on one thread (the websocket hub's event loop).
+Dive clocks (app/dive_clock.py) are derived from the latest beliefs on demand
+(never during a rebuild), with `dive_params` (the runtime may set the configured
+[dive_model]; default: the core defaults). Used on one thread (the websocket
+hub's event loop).
 """
 
 from __future__ import annotations
@@ -11,7 +14,10 @@ from __future__ import annotations
 from collections import deque
 from typing import Any
 
+from rendezvous.app.dive_clock import dive_clocks
 from rendezvous.app.pipeline_types import StoredEvent
+from rendezvous.core.dive_model import DEFAULT as DEFAULT_DIVE
+from rendezvous.core.dive_model import DiveParams
 
 _TRACK_DECIMATE_S = 5.0
 
@@ -36,6 +42,9 @@ class LiveView:
         self.uav_track: deque[list[float]] = deque()
         self.safety: dict[str, Any] = {}  # the check point's limits (set by the runtime from settings)
         self.autonomy_suspended: dict[str, Any] | None = None
+        self.dive_params: DiveParams = DEFAULT_DIVE
+        self.last_seen_t: float | None = None  # the crew's latest "last seen diving" sighting
+        self._dive: tuple[Any, list[dict[str, Any]]] = (None, [])
 
     def apply(self, ev: StoredEvent) -> None:
         """Fold one event into the view."""
@@ -63,6 +72,15 @@ class LiveView:
 
     def _on_belief_snapshot(self, ev: StoredEvent) -> None:
         self.beliefs = ev.payload
+
+    def _on_last_seen_diving(self, ev: StoredEvent) -> None:
+        self.last_seen_t = ev.t
+
+    def dive_clocks(self) -> list[dict[str, Any]]:
+        """Dive clocks of the latest beliefs (computed once per snapshot)."""
+        if self._dive[0] is not self.beliefs:
+            self._dive = (self.beliefs, dive_clocks(self.beliefs, self.dive_params, self.last_seen_t))
+        return self._dive[1]
 
     def _on_belief_status(self, ev: StoredEvent) -> None:
         self.statuses.append(ev.payload)
@@ -120,6 +138,7 @@ class LiveView:
             "boat": self.boat,
             "acoustic": list(self.acoustic),
             "beliefs": self.beliefs,
+            "dive_clocks": self.dive_clocks(),
             "uav": self.uav,
             "uav_track": list(self.uav_track),
             "safety": self.safety,

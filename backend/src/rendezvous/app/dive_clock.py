@@ -1,0 +1,69 @@
+"""Dive clocks for the console: per belief, time since its last fluke-up or loss of clicks, and the next surfacing
+window of the dive model (core/dive_model.py), conditioned on the belief's status and the time since it began.
+
+Same reading of a belief as the planner (app/planner_consumer.py `_groups`): `vocal` = diving, the dive began at
+`status_since_t` (or at the crew's `last_seen_diving` sighting when that was at most `LAST_SEEN_WINDOW_S` before);
+`silent` / `surfaced` = at the surface since the clicks stopped (min of `status_since_t` and `last_match_t`).
+Window times are absolute (the snapshot's time base: trace or UTC seconds), so the console can count down against the
+server clock between snapshots. Pure function of the snapshot; display only (`rendezvous track` never calls it).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from rendezvous.app.planner_consumer import LAST_SEEN_WINDOW_S
+from rendezvous.core import dive_model
+from rendezvous.core.dive_model import DiveParams
+
+#: grid step (s) of the window distribution: coarse enough to be cheap on the hub's loop, fine for a clock
+STEP_S = 10.0
+
+
+def _r(x: float) -> float:
+    return round(float(x), 1)
+
+
+def dive_clock(
+    belief: dict[str, Any], t: float, params: DiveParams = dive_model.DEFAULT, last_seen_t: float | None = None
+) -> dict[str, Any]:
+    """The dive clock of one snapshot belief at snapshot time `t` (seconds)."""
+    status = str(belief.get("status", "vocal"))
+    phase = dive_model.phase_of_status(status)
+    since_raw = belief.get("status_since_t")
+    since = float(since_raw) if since_raw is not None else t
+    basis = "clicks_began" if phase == "dive" else "clicks_stopped"
+    if phase == "dive":
+        if last_seen_t is not None and 0.0 <= since - last_seen_t <= LAST_SEEN_WINDOW_S:
+            since, basis = last_seen_t, "seen_diving"
+    elif belief.get("last_match_t") is not None:
+        since = min(since, float(belief["last_match_t"]))
+    elapsed = max(t - since, 0.0)
+    w = dive_model.next_surfacing_window(phase, elapsed, params, STEP_S)
+    start = [_r(t + q) for q in w.start_q]
+    end = [_r(t + q) for q in w.end_q]
+    return {
+        "id": belief.get("id"),
+        "status": status,
+        "phase": phase,
+        "basis": basis,
+        "since_t": _r(since),
+        "elapsed_s": _r(elapsed),
+        "t": t,
+        "at_surface": w.at_surface,
+        "opens_t": start[0],
+        "start_t": start,
+        "end_t": end,
+        "start_mean_t": _r(t + w.start_mean_s),
+        "end_mean_t": _r(t + w.end_mean_s),
+    }
+
+
+def dive_clocks(
+    snapshot: dict[str, Any] | None, params: DiveParams = dive_model.DEFAULT, last_seen_t: float | None = None
+) -> list[dict[str, Any]]:
+    """Dive clocks of every belief of a `belief_snapshot` payload (empty without one)."""
+    if not snapshot or snapshot.get("t") is None:
+        return []
+    t = float(snapshot["t"])
+    return [dive_clock(b, t, params, last_seen_t) for b in snapshot.get("beliefs", []) if isinstance(b, dict)]
