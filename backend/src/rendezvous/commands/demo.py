@@ -3,11 +3,15 @@
 It imports the configured shared trace (engineered-whale trace0 by default) once,
 then replays it into a fresh demo encounter, starting shortly before the first
 bearing so a newcomer sees the boat and bearing fans move within seconds.
+Unless the config sets an operating area, the demo's is a circle around the
+trace's boat track grown by AREA_MARGIN_M (the check point enforces it, the
+console draws it), so the simulated UAV can fly anywhere near the encounter.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import socket
 import subprocess
 import sys
@@ -26,6 +30,7 @@ NAME = "demo"
 HELP = "Serve the console with a simulated encounter: a shared trace replayed live (and a simulated UAV)."
 REPO = Path(__file__).resolve().parents[4]
 LEAD_IN_S = 30.0
+AREA_MARGIN_M = 4000.0
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -60,6 +65,23 @@ def first_boat_fix(store: EventStore, encounter: str, after_t: float) -> tuple[f
     return None
 
 
+def boat_area(store: EventStore, encounter: str, margin_m: float = AREA_MARGIN_M) -> tuple[float, float, float] | None:
+    """(lat, lon, radius_m): a circle about the centre of the boat fixes' bounding box through the farthest fix,
+    grown by `margin_m` and rounded up to 500 m (flat earth, fine over tens of km)."""
+    pts = [
+        (float(ev.payload["lat"]), float(ev.payload["lon"]))
+        for ev in store.iter_encounter(encounter)
+        if ev.type == "boat_fix"
+    ]
+    if not pts:
+        return None
+    lat0 = (min(p[0] for p in pts) + max(p[0] for p in pts)) / 2.0
+    lon0 = (min(p[1] for p in pts) + max(p[1] for p in pts)) / 2.0
+    k = math.cos(math.radians(lat0))
+    far = max(math.hypot(la - lat0, (lo - lon0) * k) for la, lo in pts) * math.radians(1.0) * 6378137.0
+    return round(lat0, 6), round(lon0, 6), math.ceil((far + margin_m) / 500.0) * 500.0
+
+
 def start_sim_vehicle(
     home: tuple[float, float], time_scale: float, data_dir: Path
 ) -> tuple[subprocess.Popen[bytes], str]:
@@ -89,7 +111,9 @@ def start_sim_vehicle(
 
 
 def prepare(settings: Any) -> tuple[str, float, tuple[float, float] | None]:
-    """Import the demo trace if needed; returns its encounter, the replay start offset and the first boat fix."""
+    """Import the demo trace if needed; returns its encounter, the replay start offset and the first boat fix.
+
+    Sets the demo operating area (see the module docstring) when the settings have none."""
     demo = settings.demo
     trace_dir = resolve_trace_dir(demo.trace_dir)
     source = f"trace:{demo.prefix}"
@@ -101,6 +125,10 @@ def prepare(settings: Any) -> tuple[str, float, tuple[float, float] | None]:
         skip = first_bearing_offset(store, source)
         t0 = store.query(encounter=source, limit=1)[0].t
         home = first_boat_fix(store, source, t0 + skip)
+        safety = settings.safety
+        area = boat_area(store, source)
+        if area is not None and safety.area_centre_lat is None and not safety.area_polygon:
+            safety.area_centre_lat, safety.area_centre_lon, safety.area_radius_m = area
     finally:
         store.close()
     return source, skip, home
