@@ -37,7 +37,7 @@ rmSync(join(out, "assets"), { recursive: true, force: true });
 mkdirSync(join(out, "licenses"), { recursive: true });
 
 await build({
-  entryPoints: { app: "src/main.ts", style: "src/styles/index.css" },
+  entryPoints: { app: "src/main.ts", style: "src/styles/index.css", replay: "src/styles/replay.css" },
   outdir: join(out, "assets"),
   bundle: true,
   minify: true,

@@ -2,6 +2,8 @@
 import { AuthError, clearToken, loadToken, saveToken, whoami } from "./net/api";
 import { ConsoleSession, type ConsoleParts } from "./console";
 import { MapView } from "./map/map_view";
+import { parseReplayHash } from "./replay/route";
+import { ReplayView } from "./replay/replay_view";
 import { h } from "./ui/dom";
 import { HealthBadge } from "./ui/health_badge";
 import { LayerPanel } from "./ui/layer_panel";
@@ -15,11 +17,15 @@ const INITIAL_BOUNDS: [[number, number], [number, number]] = [[14.9, -61.9], [16
 class App {
   private session: ConsoleSession | null = null;
   private parts: ConsoleParts | null = null;
+  private replay: ReplayView | null = null;
+  private token: string | null = null;
   private readonly shell = h("main", { class: "console", "data-testid": "console", hidden: true });
+  private readonly replayRoot = h("div", { class: "replay-root", hidden: true });
   private readonly login = new LoginView((r) => this.enter(r));
 
   constructor(root: HTMLElement) {
-    root.append(this.login.el, this.shell);
+    root.append(this.login.el, this.shell, this.replayRoot);
+    window.addEventListener("hashchange", () => this.route());
   }
 
   /** Build the map and panels the first time the console is shown (Leaflet needs a visible container). */
@@ -42,6 +48,7 @@ class App {
       toPage: (lat: number, lon: number) => map.toPage(lat, lon),
       candidates: () => (this.session?.store.get().beliefs?.beliefs ?? []).flatMap((b) =>
         b.candidates.map((c, i) => ({ belief: b.id, index: i, lat: c.lat, lon: c.lon, weight: c.weight }))),
+      beliefsT: () => this.session?.store.get().beliefs?.t ?? null,
     };
     const badge = new HealthBadge();
     const panel = new LayerPanel(map.layers, (id, on) => map.setVisible(id, on));
@@ -52,6 +59,10 @@ class App {
       logout: () => this.logout(null),
     });
     bar.right.prepend(badge.el);
+    const replay = h("button", { type: "button", class: "btn", "data-testid": "replay-open",
+      title: "Replay a past encounter", "aria-label": "Replay a past encounter" }, "Replay");
+    replay.addEventListener("click", () => { location.hash = "#replay"; });
+    bar.right.prepend(replay);
     this.shell.prepend(bar.el);
     stage.append(panel.el);
     void map.loadBasemap();
@@ -70,9 +81,45 @@ class App {
     this.session?.stop();
     this.session = new ConsoleSession(this.parts, { token: r.token, role: r.role, onAuthLost: (m) => this.logout(m) });
     this.session.start();
+    this.token = r.token;
+    this.route();
+  }
+
+  /** #replay[?e=..&t=..] shows the replay view over the live console (which keeps running); anything else, live. */
+  private route(): void {
+    if (this.session === null || this.token === null) return;
+    const want = parseReplayHash(location.hash);
+    if (want !== null) {
+      this.shell.hidden = true;
+      this.replayRoot.hidden = false;
+      document.body.dataset.view = "replay";
+      if (this.replay === null) {
+        this.replay = new ReplayView(this.replayRoot, { token: this.token, encounter: want.encounter, t: want.t,
+          liveEncounter: () => this.session?.store.get().health?.encounter ?? this.session?.store.get().encounter?.name
+            ?? null,
+          onLive: () => { location.hash = ""; },
+          onAuthLost: (m) => this.logout(m) });
+        this.replay.start();
+      }
+      requestAnimationFrame(() => this.replay?.invalidate());
+      return;
+    }
+    this.closeReplay();
+    this.replayRoot.hidden = true;
+    this.shell.hidden = false;
+    document.body.dataset.view = "console";
+    this.parts?.map.map.invalidateSize();
+  }
+
+  private closeReplay(): void {
+    this.replay?.stop();
+    this.replay = null;
   }
 
   logout(message: string | null): void {
+    this.closeReplay();
+    this.replayRoot.hidden = true;
+    this.token = null;
     this.session?.stop();
     this.session = null;
     clearToken();
