@@ -13,7 +13,9 @@ import { BasemapLayer } from "./layers/basemap";
 import { BeliefsLayer, ParticlesLayer } from "./layers/beliefs";
 import { BoatLayer } from "./layers/boat";
 import { BoatTrackLayer } from "./layers/boat_track";
+import { ClusterFansLayer } from "./layers/cluster_fans";
 import { GraticuleLayer } from "./layers/graticule";
+import { OperatingAreaLayer } from "./layers/operating_area";
 import { RangeRingsLayer } from "./layers/range_rings";
 import { ReachLayer } from "./layers/reach";
 import { TargetsLayer } from "./layers/targets";
@@ -68,8 +70,10 @@ export class MapView {
       this.basemap,
       new GraticuleLayer(this.renderers),
       new RangeRingsLayer(this.renderers),
+      new OperatingAreaLayer(this.renderers),
       new BoatTrackLayer(this.renderers),
       new AcousticFansLayer(this.renderers),
+      new ClusterFansLayer(this.renderers),
       new ReachLayer(this.renderers),
       new BeliefsLayer(this.renderers, 300, o.onCandidate ?? null),
       new ParticlesLayer(),

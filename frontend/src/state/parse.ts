@@ -3,7 +3,8 @@
  * Each returns null (or an empty list) for anything malformed.
  */
 import type {
-  AcousticBatch, BearingPair, Belief, BeliefSnapshot, BoatState, Candidate, Encounter, Health, Particle, TrackPoint,
+  AcousticBatch, BearingPair, Belief, BeliefSnapshot, BoatState, Candidate, Cluster, Encounter, Health, Particle,
+  TrackPoint,
 } from "./types";
 
 type Obj = Record<string, unknown>;
@@ -107,6 +108,15 @@ function parseParticles(v: unknown): Particle[] {
   return out;
 }
 
+/** A snapshot cluster (docs/estimator.md): needs t, a pair of finite bearings and the array pose. */
+export function parseCluster(v: unknown): Cluster | null {
+  if (!isObj(v) || !Array.isArray(v.bearings_deg)) return null;
+  const t = num(v.t), b1 = num(v.bearings_deg[0]), b2 = num(v.bearings_deg[1]), array = parseArray(v.array);
+  if (t === null || b1 === null || b2 === null || array === null) return null;
+  return { t, bearings: [wrap360(b1), wrap360(b2)], axis_deg: num(v.axis_deg), std_deg: num(v.std_deg),
+    amplitude_db: num(v.amplitude_db), n: num(v.n) ?? 0, belief: str(v.belief), array };
+}
+
 export function parseBeliefs(v: unknown): BeliefSnapshot | null {
   if (!isObj(v) || !Array.isArray(v.beliefs)) return null;
   const t = num(v.t);
@@ -117,9 +127,12 @@ export function parseBeliefs(v: unknown): BeliefSnapshot | null {
     const candidates = Array.isArray(b.candidates)
       ? b.candidates.map(parseCandidate).filter((c): c is Candidate => c !== null) : [];
     beliefs.push({ id: str(b.id) ?? `#${beliefs.length + 1}`, status: str(b.status) ?? "unknown", candidates,
-      particles: parseParticles(b.particles) });
+      particles: parseParticles(b.particles), resolved: typeof b.resolved === "boolean" ? b.resolved : null,
+      status_since_t: num(b.status_since_t), last_match_t: num(b.last_match_t) });
   }
-  return { t, beliefs };
+  const clusters = Array.isArray(v.clusters)
+    ? v.clusters.map(parseCluster).filter((c): c is Cluster => c !== null) : [];
+  return { t, beliefs, clusters };
 }
 
 export function parseEncounter(v: unknown): Encounter | null {

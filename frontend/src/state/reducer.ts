@@ -10,6 +10,9 @@ import {
   applyCommand, applyOperatorAction, applyProposal, applyResolution, applyTelemetry, expireProposals, parseCommands,
   parseModes, proposalGone, pruneResolved, snapshotProposals, withClock,
 } from "./reduce_uav";
+import { holdClusters } from "./cluster_fans";
+import { parseDiveClocks } from "./dive_clock";
+import { parseArea } from "./operating_area";
 import type {
   AcousticBatch, ConsoleState, EventMessage, Limits, LocalAction, LoggedEvent, ServerMessage, SnapshotMessage,
   TrackPoint,
@@ -19,7 +22,8 @@ import { DEFAULT_LIMITS } from "./types";
 export function initialState(): ConsoleState {
   return {
     lastSeq: -1, serverTime: null, receivedAtMs: null, serverSeq: -1, encounter: null, boatTrack: [], boat: null,
-    acoustic: [], beliefs: null, uav: null, uavReceivedAtMs: null, uavTrack: [], commands: [], modes: null,
+    acoustic: [], beliefs: null, diveClocks: [], area: null, uav: null, uavReceivedAtMs: null, uavTrack: [],
+    commands: [], modes: null,
     autonomySuspended: null, proposals: [], resolved: [], advice: null, health: null, snapshots: 0,
     eventsApplied: 0, gaps: 0, needsResync: false, clockRate: 1, rateAnchor: null,
   };
@@ -61,6 +65,8 @@ function applySnapshot(state: ConsoleState, msg: SnapshotMessage, nowMs: number,
     boat: parseBoat(s.boat),
     acoustic: pruneAcoustic(acoustic, limits),
     beliefs: parseBeliefs(s.beliefs),
+    diveClocks: parseDiveClocks(s.dive_clocks) ?? [],
+    area: parseArea(s.safety),
     uav,
     uavReceivedAtMs: uav === null ? null : nowMs,
     // The server keeps no UAV track: the one drawn since connecting survives a resync of the same encounter.
@@ -102,7 +108,7 @@ export function applyEventContent(state: ConsoleState, ev: LoggedEvent, limits: 
     }
     case "belief_snapshot": {
       const beliefs = parseBeliefs(p);
-      return beliefs === null ? state : { ...state, beliefs };
+      return beliefs === null ? state : { ...state, beliefs: holdClusters(beliefs, state.beliefs) };
     }
     case "uav_telemetry":
       return applyTelemetry(state, ev.t, p, nowMs, limits);
@@ -135,8 +141,10 @@ function applyEvent(state: ConsoleState, msg: EventMessage, nowMs: number, limit
   if (seq === null || !isObj(ev)) return timed;
   if (seq <= state.lastSeq) return timed; // already applied (replay overlap)
   const gap = state.lastSeq >= 0 && seq > state.lastSeq + 1;
-  const next = tidy(applyEventContent(timed, { ...ev, seq, t: num(ev.t) ?? 0 } as LoggedEvent, limits, nowMs), nowMs,
+  const applied = tidy(applyEventContent(timed, { ...ev, seq, t: num(ev.t) ?? 0 } as LoggedEvent, limits, nowMs), nowMs,
     limits);
+  const clocks = parseDiveClocks(msg.dive_clocks);
+  const next = clocks === null ? applied : { ...applied, diveClocks: clocks };
   return {
     ...next, lastSeq: seq, serverSeq: Math.max(state.serverSeq, seq), eventsApplied: state.eventsApplied + 1,
     gaps: state.gaps + (gap ? 1 : 0), needsResync: state.needsResync || gap,

@@ -47,11 +47,57 @@ export interface Belief {
   status: string;
   candidates: Candidate[];
   particles: Particle[];
+  /** the mirror ambiguity is resolved (one candidate); null when the server did not say */
+  resolved: boolean | null;
+  /** when the current status began / the last cluster matched (s); null when unknown */
+  status_since_t: number | null;
+  last_match_t: number | null;
+}
+
+/** One AOA cluster of the latest batch (estimator snapshot `clusters`): a group's mean bearing as a mirror pair. */
+export interface Cluster {
+  t: number;
+  /** world bearings of the mirror pair, compass degrees */
+  bearings: [number, number];
+  axis_deg: number | null;
+  std_deg: number | null;
+  amplitude_db: number | null;
+  n: number;
+  /** id of the belief it matched, or null (unmatched) */
+  belief: string | null;
+  array: ArrayPose;
 }
 
 export interface BeliefSnapshot {
   t: number;
   beliefs: Belief[];
+  clusters: Cluster[];
+}
+
+/** The UAV operating area of the check point ([safety] area_*): a circle, a polygon of [lat, lon], or both. */
+export interface OperatingArea {
+  circle: { lat: number; lon: number; radius_m: number } | null;
+  polygon: [number, number][];
+}
+
+/**
+ * A group's dive clock (server app/dive_clock.py): since when it dives or has been silent, and the dive model's
+ * next surfacing window as absolute times (s) with (5 %, 50 %, 95 %) quantiles.
+ */
+export interface DiveClock {
+  id: string;
+  status: string;
+  phase: "dive" | "surface";
+  /** what `since_t` is: clicks_began | clicks_stopped | seen_diving */
+  basis: string;
+  since_t: number;
+  /** snapshot time the window was computed at */
+  t: number;
+  at_surface: boolean;
+  /** the window opens (5 % quantile of the surfacing time) */
+  opens_t: number;
+  start_t: [number, number, number];
+  end_t: [number, number, number];
 }
 
 export interface Rejected {
@@ -117,6 +163,10 @@ export interface ConsoleState {
   boat: BoatState | null;
   acoustic: AcousticBatch[];
   beliefs: BeliefSnapshot | null;
+  /** dive clocks of the latest beliefs (snapshot `dive_clocks`, and with every belief_snapshot event) */
+  diveClocks: DiveClock[];
+  /** the check point's operating area (snapshot `safety`), null when none is configured */
+  area: OperatingArea | null;
   /** merged `uav_telemetry` payloads (flat: lat, lon, alt_m, battery_pct, mode, armed, landed, link, ...) */
   uav: Record<string, unknown> | null;
   /** client monotonic ms of the last uav_telemetry (or the snapshot carrying one): telemetry silence */
@@ -166,6 +216,8 @@ export interface EventMessage {
   seq: number;
   server_time: number;
   event: LoggedEvent;
+  /** derived by the server for display, with belief_snapshot events */
+  dive_clocks?: unknown;
 }
 
 export interface HeartbeatMessage {

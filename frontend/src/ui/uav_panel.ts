@@ -1,15 +1,18 @@
 /**
  * The UAV card in the dock: link, mode, armed, altitude, speed, battery, remaining flight time and the reach
- * estimate; the actions its state allows (operator only); the last request's answer; the latest commands
- * with their stage and reason (uav_command events, whoever sent them).
+ * estimate; right under them the groups' dive clocks (ui/dive_clock.ts, shown with or without a UAV); the actions
+ * its state allows (operator only); the last request's answer; the latest commands with their stage and reason
+ * (uav_command events, whoever sent them).
  */
 import type { UavControl } from "../control/uav_control";
 import { formatDistance } from "../geo/geodesy";
 import { commandSummaries } from "../state/commands";
+import { serverNow } from "../state/selectors";
 import type { ConsoleState } from "../state/types";
 import {
   ACTION_LABEL, allowedActions, formatFlightTime, linkState, reachRadiusM, reserveS, uavView, type UavAction,
 } from "../state/uav";
+import { DiveClockPanel } from "./dive_clock";
 import { h, setAttrs, setText } from "./dom";
 
 const LINK_TEXT: Record<string, string> = { ok: "link ok", lost: "LINK LOST", silent: "no telemetry", none: "no UAV" };
@@ -23,6 +26,8 @@ function field(label: string, testid: string): [HTMLElement, HTMLElement] {
 export class UavPanel {
   readonly el: HTMLElement;
   private readonly body: HTMLElement;
+  private readonly rest: HTMLElement;
+  private readonly dive = new DiveClockPanel();
   private readonly none = h("p", { class: "muted", "data-testid": "uav-none" }, "No UAV telemetry yet.");
   private readonly v: Record<string, HTMLElement> = {};
   private readonly actions: HTMLElement;
@@ -53,10 +58,11 @@ export class UavPanel {
       this.buttons.set(a, b);
       this.actions.append(b);
     }
-    this.body = h("div", { class: "uav-body", hidden: true }, grid, control.canCommand ? this.actions : "", this.result,
+    this.body = h("div", { class: "uav-body", hidden: true }, grid);
+    this.rest = h("div", { class: "uav-body", hidden: true }, control.canCommand ? this.actions : "", this.result,
       h("h3", {}, "Latest commands"), this.log);
     this.el = h("section", { class: "dock-card uav-panel", "data-testid": "uav-panel", "data-link": "none" },
-      h("h2", {}, "UAV"), this.none, this.body);
+      h("h2", {}, "UAV"), this.none, this.body, this.dive.el, this.rest);
   }
 
   update(state: ConsoleState, nowMs: number): void {
@@ -64,6 +70,8 @@ export class UavPanel {
     const link = linkState(state, nowMs);
     this.none.hidden = v !== null;
     this.body.hidden = v === null;
+    this.rest.hidden = v === null;
+    this.dive.update(state, serverNow(state, nowMs), v?.remaining_flight_s ?? null);
     setAttrs(this.el, { "data-link": link, "data-airborne": String(v?.airborne ?? false), "data-mode": v?.mode ?? "",
       "data-armed": String(v?.armed ?? false) });
     if (v === null) return;

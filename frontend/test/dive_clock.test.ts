@@ -1,0 +1,83 @@
+import assert from "node:assert/strict";
+import { describe, it } from "node:test";
+import { diveClockView, diveClockViews, formatClock, newlyOpened, parseDiveClocks } from "../src/state/dive_clock";
+import type { WindowState } from "../src/state/dive_clock";
+import { initialState, reduce } from "../src/state/reducer";
+import type { DiveClock } from "../src/state/types";
+
+// What app/dive_clock.py publishes for a group clicking since t=1000, computed at t=1600 (default dive model)
+const DIVING = { id: "g1", status: "vocal", phase: "dive", basis: "clicks_began", since_t: 1000, elapsed_s: 600,
+  t: 1600, at_surface: false, opens_t: 2130, start_t: [2130, 3030, 4910], end_t: [2520, 3570, 5470],
+  start_mean_t: 3173.5, end_mean_t: 3709.9 };
+const SILENT = { id: "g2", status: "silent", phase: "surface", basis: "clicks_stopped", since_t: 1500, elapsed_s: 100,
+  t: 1600, at_surface: true, opens_t: 1500, start_t: [1500, 1500, 1500], end_t: [1740, 2030, 2330] };
+
+function clock(v: Record<string, unknown>): DiveClock {
+  const c = parseDiveClocks([v]);
+  assert.ok(c !== null && c.length === 1);
+  return c[0];
+}
+
+describe("dive clocks", () => {
+  it("parses the server's clocks and drops malformed ones", () => {
+    assert.equal(parseDiveClocks("x"), null);
+    assert.deepEqual(parseDiveClocks([{ id: "g1" }, 3, { ...DIVING, start_t: [1, 2] }]), []);
+    const c = clock(DIVING);
+    assert.equal(c.phase, "dive");
+    assert.deepEqual(c.start_t, [2130, 3030, 4910]);
+  });
+
+  it("diving: closed, then open at the 5 % time, overdue past the 95 % time", () => {
+    const c = clock(DIVING);
+    const v = diveClockView(c, 1600);
+    assert.equal(v.state, "closed");
+    assert.equal(v.sinceS, 600);
+    assert.equal(v.opensInS, 530);
+    assert.deepEqual(v.rangeS, [530, 1430, 3310]);
+    assert.equal(v.alert, false);
+    assert.match(v.text, /window opens in 9 min; surfaces likely in 9 min–55 min \(median 24 min\)/);
+    const open = diveClockView(c, 2200);
+    assert.equal(open.state, "open");
+    assert.equal(open.alert, true);
+    assert.equal(open.opensInS, 0);
+    assert.match(open.text, /OPEN: likely within 45 min/);
+    assert.equal(diveClockView(c, 5000).state, "overdue");
+  });
+
+  it("silent: at the surface since the clicks stopped, dives again per the surface duration", () => {
+    const v = diveClockView(clock(SILENT), 1600);
+    assert.equal(v.state, "surface");
+    assert.equal(v.sinceS, 100);
+    assert.equal(v.sinceLabel, "since clicks stopped");
+    assert.deepEqual(v.rangeS, [140, 430, 730]);
+    assert.equal(v.alert, true);
+    assert.equal(diveClockView(clock(SILENT), 1600 + 120).stale, true);
+  });
+
+  it("orders open windows first and alerts only on a window seen closed", () => {
+    const views = diveClockViews([clock(DIVING), clock(SILENT)], 1600);
+    assert.deepEqual(views.map((v) => v.id), ["g2", "g1"]);
+    assert.deepEqual(diveClockViews([clock(DIVING)], null), []);
+    const prev = new Map<string, WindowState>([["g1", "closed"]]);
+    assert.deepEqual(newlyOpened(prev, diveClockViews([clock(DIVING)], 2200)), ["g1"]);
+    assert.deepEqual(newlyOpened(new Map(), diveClockViews([clock(DIVING)], 2200)), [], "first sight: no alert");
+    assert.deepEqual(newlyOpened(new Map([["g1", "open"]]), diveClockViews([clock(DIVING)], 2300)), []);
+  });
+
+  it("formats clocks", () => {
+    assert.equal(formatClock(65), "1:05");
+    assert.equal(formatClock(3725), "1:02:05");
+    assert.equal(formatClock(-3), "0:00");
+  });
+
+  it("the reducer takes clocks from the snapshot and from belief_snapshot event messages", () => {
+    let s = reduce(initialState(), { type: "snapshot", seq: 1, server_time: 1600, state: { dive_clocks: [DIVING] } }, 0);
+    assert.deepEqual(s.diveClocks.map((c) => c.id), ["g1"]);
+    s = reduce(s, { type: "event", seq: 2, server_time: 1610, event: { seq: 2, type: "belief_snapshot", t: 1610,
+      payload: { t: 1610, beliefs: [] } }, dive_clocks: [SILENT] }, 10);
+    assert.deepEqual(s.diveClocks.map((c) => c.id), ["g2"]);
+    s = reduce(s, { type: "event", seq: 3, server_time: 1620, event: { seq: 3, type: "boat_fix", t: 1620,
+      payload: { t: 1620, lat: 15, lon: -61 } } }, 20);
+    assert.deepEqual(s.diveClocks.map((c) => c.id), ["g2"], "other events keep them");
+  });
+});
