@@ -164,6 +164,20 @@ def test_last_seen_diving_seeds_a_resolved_belief() -> None:
     assert float(np.hypot(e - 283.0, n - 283.0)) < 60.0
 
 
+def test_sighted_belief_is_not_dragged_by_the_boat_approaching_it() -> None:
+    """A sighting is a world position: the boat driving 1 km toward it must not carry the belief along."""
+    est = Estimator(EstimatorParams(), np.random.default_rng(0))
+    for t in range(0, 401, 10):
+        lon, lat = FRAME.to_lonlat(0.0, 2.5 * t)
+        est.on_boat_fix(float(t), float(lon), float(lat))
+    lon, lat = FRAME.to_lonlat(0.0, 0.0)
+    est.on_last_seen(0.0, float(lon), float(lat), 1500.0, 0.0, 0.25, 10.0)
+    est.on_clock(400.0)
+    e, n = FRAME.to_enu(*(lambda c: (c["lon"], c["lat"]))(est.snapshot(400.0)["beliefs"][0]["candidates"][0]))
+    # the boat moved 1000 m north; a followed-whale model would have moved the belief ~1000 m too
+    assert float(np.hypot(e - 0.0, n - 1500.0)) < 250.0
+
+
 def test_maneuver_advice_every_interval() -> None:
     est, _ = run(followed, t_end=120.0)
     first = est.advice_due(120.0)

@@ -120,6 +120,22 @@ def test_array_follows_the_boat_on_a_taut_cable() -> None:
     assert arr.heading_deg == pytest.approx(90.0, abs=1.0)
 
 
+def test_array_stays_on_the_wake_through_a_turn() -> None:
+    """In a turn the array is on the path the boat took (not on the chord) and its axis is the wake's direction."""
+    arr = TowedArray(ArrayConfig())
+    arr.place_behind((0.0, 0.0), 90.0)
+    for k in range(1, 201):
+        arr.follow((2.0 * k, 0.0))  # 400 m east
+    for k in range(1, 158):  # then a half circle of radius 100 m to the north (2 m/s)
+        a = math.radians(k * 2.0 / 100.0 * 180.0 / math.pi)
+        arr.follow((400.0 + 100.0 * math.sin(a), 100.0 - 100.0 * math.cos(a)))
+    # the boat has gone ~314 m round the half circle; 100 m back along it is 1 rad into the turn
+    a = (314.0 - 100.0) / 100.0
+    assert math.hypot(arr.east - (400.0 + 100.0 * math.sin(a)), arr.north - (100.0 - 100.0 * math.cos(a))) < 5.0
+    tangent = (90.0 - math.degrees(a)) % 360.0
+    assert abs((arr.heading_deg - tangent + 180.0) % 360.0 - 180.0) < 5.0
+
+
 def test_vhf_bearing_unambiguous_and_valid() -> None:
     v = vhf_aoa(5.0, VhfConfig(noise_deg=0.0), (0.0, 0.0), (-61.4, 15.3), (100.0, 100.0), np.random.default_rng(1))
     assert v is not None and VhfAoa.model_validate(v).bearing_deg == pytest.approx(45.0)

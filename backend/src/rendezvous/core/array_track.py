@@ -2,8 +2,8 @@
 
 A batch carries one array pose, but its detections span ~10 s while the array moves 20-60 m. When boat fixes are
 available, each detection is placed on the boat's own track ``tow`` metres (along the track) behind the boat at
-the detection's time, its axis heading being the direction from there to the boat (the array streams behind the
-boat along its wake). The tow length is calibrated online as the median distance between the batches' poses and
+the detection's time, its axis heading being the wake's local direction there (over +-``AXIS_SPAN_M`` along the
+track: the array streams behind the boat along its wake, so in a turn its axis is not the chord to the boat). The tow length is calibrated online as the median distance between the batches' poses and
 the boat at the same time; until then ``default_tow_m`` is used. Without fixes, the batch pose is extrapolated with
 the array's velocity. All times in seconds, positions ENU metres, headings compass degrees.
 """
@@ -18,6 +18,8 @@ from numpy.typing import NDArray
 FloatArray = NDArray[np.float64]
 WINDOW = 1200
 """Boat fixes used for interpolation: the latest 1200 (20 min at 1 Hz); detections and steps are recent."""
+AXIS_SPAN_M = 10.0
+"""Half-length (m) of the stretch of wake whose direction is the array axis."""
 
 
 class ArrayTrack:
@@ -141,8 +143,10 @@ class ArrayTrack:
         s = np.interp(t, bt, bs) - self.tow_m
         ta = np.interp(s, bs, bt)
         e, n = np.interp(ta, bt, be), np.interp(ta, bt, bn)
-        xe, xn = np.interp(t, bt, be), np.interp(t, bt, bn)
-        de, dn = xe - e, xn - n
+        ahead = np.interp(np.minimum(s + AXIS_SPAN_M, bs[-1]), bs, bt)
+        behind = np.interp(s - AXIS_SPAN_M, bs, bt)
+        de = np.interp(ahead, bt, be) - np.interp(behind, bt, be)
+        dn = np.interp(ahead, bt, bn) - np.interp(behind, bt, bn)
         h = np.degrees(np.arctan2(de, dn)) % 360.0
         # Boat stopped on its own wake: fall back to the latest pose's heading or the motion direction.
         still = np.hypot(de, dn) < 1.0

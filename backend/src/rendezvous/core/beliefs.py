@@ -40,6 +40,7 @@ class Motion:
     range_median: float
     keep_tau: float
     max_step: float
+    follow: float = 1.0
 
 
 @dataclass(slots=True)
@@ -131,7 +132,7 @@ def predict(
     keep = 1.0 - np.exp(-dt / m.keep_tau)
     ax = _unit(heading_deg)
     log_med = np.log(m.range_median)
-    v_follow = follow_disp / total
+    v_follow = m.follow * follow_disp / total
     vmax2 = m.max_speed * m.max_speed
     for k in range(steps):
         u = cloud.vel * a

@@ -9,6 +9,7 @@ initiate from what is left.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -74,17 +75,25 @@ class Estimator:
         return np.array([e[0], n[0]]), float(h[0])
 
     def _motion(self, range_median: float) -> bf.Motion:
+        """A group first heard on the array: the crew follows it (motion relative to the boat, station keeping)."""
         p = self.p
         return bf.Motion(
             p.relative_speed_sd_mps, p.relative_tau_s, p.max_speed_mps, range_median, p.station_keeping_s, p.max_step_s
         )
+
+    def _sighted_motion(self) -> bf.Motion:
+        """A group placed by a sighting: a world position the boat then approaches; its motion is its own (world
+        frame, no coupling to the boat, no station keeping toward a range)."""
+        p = self.p
+        return bf.Motion(p.sighted_speed_sd_mps, p.sighted_tau_s, p.max_speed_mps, 1.0, math.inf, p.max_step_s, 0.0)
 
     def _motion_now(self, b: Belief) -> bf.Motion:
         """The belief's motion constants, with the larger relative-speed std while it is silent."""
         m = b.motion
         if b.state.status == "vocal":
             return m
-        return bf.Motion(self.p.silent_speed_sd_mps, m.rel_tau, m.max_speed, m.range_median, m.keep_tau, m.max_step)
+        sd = max(m.rel_sd, self.p.silent_speed_sd_mps)
+        return bf.Motion(sd, m.rel_tau, m.max_speed, m.range_median, m.keep_tau, m.max_step, m.follow)
 
     def _predict(self, b: Belief, t: float) -> None:
         if t <= b.cloud.t:
@@ -390,19 +399,13 @@ class Estimator:
         r = range_m * np.exp(range_sd_frac * rng.standard_normal(n))
         br = np.radians(bearing + bearing_sd * rng.standard_normal(n))
         pos = boat[None, :] + r[:, None] * np.stack([np.sin(br), np.cos(br)], axis=1)
-        arr, _ = self._pose(t) if self.track.has_data() else (boat, 0.0)
-        rel = float(
-            np.hypot(*(boat + range_m * np.array([np.sin(np.radians(bearing)), np.cos(np.radians(bearing))]) - arr))
-        )
-        self._range_prior = max(rel, 10.0)
-        self._range_log_sd = max(range_sd_frac, 0.05)
-        vel = self.p.relative_speed_sd_mps * rng.standard_normal((n, 2))
+        vel = self.p.sighted_speed_sd_mps * rng.standard_normal((n, 2))
         cloud = bf.Cloud(pos, vel, np.zeros(n), np.zeros(n, np.int8), t, False)
         self._serial += 1
         b = Belief(
             self._serial,
             cloud,
-            self._motion(self._range_prior),
+            self._sighted_motion(),
             StatusState("silent", t, t, t),
             t,
             n_matches=self.p.confirm_matches,

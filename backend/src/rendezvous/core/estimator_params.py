@@ -104,6 +104,14 @@ class EstimatorParams:
         gt=0.0,
         lt=1.0,
     )
+    sighted_speed_sd_mps: float = _f(
+        0.7,
+        "m/s",
+        "std of the world velocity, per axis, of a group placed by a sighting (it moves on its own, not with the boat)",
+        gt=0.0,
+        le=5.0,
+    )
+    sighted_tau_s: float = _f(300.0, "s", "correlation time of that world velocity", gt=0.0, le=1e5)
     relative_tau_s: float = _f(40.0, "s", "correlation time of that relative velocity", gt=0.0, le=1e5)
     max_step_s: float = _f(30.0, "s", "longest prediction step (longer gaps are split)", gt=0.0, le=600.0)
     resolve_weight: float = _f(

@@ -4,7 +4,8 @@ The crew sees only what the console shows: the estimator's beliefs (with each gr
 maneuver advice, never the truth. Between decisions it follows the group it hears, as crews do, by sound: it
 steers for the group's heaviest candidate, and sets its speed from the received level (loud = near: slowest;
 every `db_per_mps` dB quieter than `near_db`, one m/s faster). Louder than `too_close_db` it turns tangent (it
-circles rather than drive onto the whale), which also swings the array axis. While the group is silent (no
+circles rather than drive onto the whale), which also swings the array axis. It never turns tighter than
+`min_turn_radius_m` (towing an array). While the group is silent (no
 recent level) the crew keeps station where it is, circling slowly (`hold_turn_dps`), and waits to hear it again.
 At each decision the crew obeys the latest maneuver advice (a sharp turn to the advised heading, held for
 `advice_hold_s`). While the UAV is coming back the crew slows down and heads for it.
@@ -25,6 +26,7 @@ class BoatConfig:
     min_speed_mps: float = 2.0
     max_speed_mps: float = 6.0
     turn_rate_dps: float = 4.0
+    min_turn_radius_m: float = 100.0
     decision_s: float = 300.0
     advice_hold_s: float = 120.0
     near_db: float = 140.0
@@ -103,9 +105,11 @@ class Boat:
             want, speed = self._follow(estimate, level_db)
         else:
             want, speed = self.heading_deg, c.min_speed_mps
-        turn = max(-c.turn_rate_dps * dt, min(c.turn_rate_dps * dt, _wrap180(want - self.heading_deg)))
-        self.heading_deg = (self.heading_deg + turn) % 360.0
         self.speed_mps = max(c.min_speed_mps, min(c.max_speed_mps, speed))
+        # a boat towing an array turns no tighter than min_turn_radius_m (the array must stay on a gentle wake)
+        rate = min(c.turn_rate_dps, math.degrees(self.speed_mps / c.min_turn_radius_m))
+        turn = max(-rate * dt, min(rate * dt, _wrap180(want - self.heading_deg)))
+        self.heading_deg = (self.heading_deg + turn) % 360.0
         ve, vn = self.velocity
         self.east += ve * dt
         self.north += vn * dt

@@ -1,7 +1,8 @@
 """Simulated sensors: the towed 4-element linear hydrophone array (PAMGuard AOA batches) and the UAV VHF payload.
 
-Towed array: a point dragged `cable_m` astern of the boat on a taut cable (follow-the-leader), whose axis points
-from the array to the boat. A linear array measures only the angle between that axis and the source (0..180 deg,
+Towed array: a point `cable_m` astern of the boat along its wake (the cable lies on the path the boat took, so
+in a turn the array is still on that path, not on the chord to the boat); its axis is the wake's local direction
+there (over +-`axis_span_m`). A linear array measures only the angle between that axis and the source (0..180 deg,
 PAMGuard's convention), so each detection stands for a mirror pair of world bearings. While the whale clicks, a
 batch every `batch_s` carries Poisson(`clicks_per_batch`) detections: true axis angle + Gaussian noise (reflected
 into 0..180), the noise std as `std_deg`, and a received level falling 20 log10(range). Beyond `max_range_m`
@@ -13,6 +14,7 @@ ENU metres in the simulator's frame, compass degrees, seconds.
 from __future__ import annotations
 
 import math
+from collections import deque
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -29,6 +31,7 @@ class ArrayConfig:
     source_level_db: float = 190.0
     level_noise_db: float = 2.0
     max_range_m: float = 6000.0
+    axis_span_m: float = 10.0
 
 
 def _compass(dx: float, dy: float) -> float:
@@ -50,23 +53,48 @@ class TowedArray:
     heading_deg: float = 0.0
     pending: list[dict[str, float]] = field(default_factory=list)
 
+    wake: deque[tuple[float, float, float]] = field(default_factory=deque)
+
     def place_behind(self, boat: tuple[float, float], boat_heading_deg: float) -> None:
-        """Put the array on the cable astern of a boat heading boat_heading_deg."""
+        """Start with a straight wake astern of a boat heading boat_heading_deg, the array `cable_m` down it."""
         r = math.radians(boat_heading_deg)
-        self.east = boat[0] - self.cfg.cable_m * math.sin(r)
-        self.north = boat[1] - self.cfg.cable_m * math.cos(r)
-        self.heading_deg = boat_heading_deg % 360.0
+        back = self.cfg.cable_m + 2.0 * self.cfg.axis_span_m
+        self.wake = deque(
+            [
+                (boat[0] - back * math.sin(r), boat[1] - back * math.cos(r), 0.0),
+                (boat[0], boat[1], back),
+            ]
+        )
+        self._settle()
 
     def follow(self, boat: tuple[float, float]) -> None:
-        """Drag the array: it stays `cable_m` from the boat, pulled straight toward it."""
-        dx, dy = boat[0] - self.east, boat[1] - self.north
-        d = math.hypot(dx, dy)
+        """The boat moved to `boat`: extend the wake and slide the array along it."""
+        e, n, s = self.wake[-1]
+        d = math.hypot(boat[0] - e, boat[1] - n)
         if d > 1e-6:
-            self.heading_deg = _compass(dx, dy)
-            if d > self.cfg.cable_m:
-                k = (d - self.cfg.cable_m) / d
-                self.east += dx * k
-                self.north += dy * k
+            self.wake.append((boat[0], boat[1], s + d))
+        keep_from = self.wake[-1][2] - self.cfg.cable_m - 3.0 * self.cfg.axis_span_m
+        while len(self.wake) > 2 and self.wake[1][2] <= keep_from:
+            self.wake.popleft()
+        self._settle()
+
+    def _at(self, s: float) -> tuple[float, float]:
+        """Wake point at arc length s (clamped to the wake kept)."""
+        pts = self.wake
+        if s <= pts[0][2]:
+            return pts[0][0], pts[0][1]
+        for (e0, n0, s0), (e1, n1, s1) in zip(pts, list(pts)[1:], strict=False):
+            if s <= s1:
+                k = (s - s0) / (s1 - s0) if s1 > s0 else 0.0
+                return e0 + k * (e1 - e0), n0 + k * (n1 - n0)
+        return pts[-1][0], pts[-1][1]
+
+    def _settle(self) -> None:
+        s = self.wake[-1][2] - self.cfg.cable_m
+        self.east, self.north = self._at(s)
+        a, b = self._at(s - self.cfg.axis_span_m), self._at(s + self.cfg.axis_span_m)
+        if math.hypot(b[0] - a[0], b[1] - a[1]) > 1e-6:
+            self.heading_deg = _compass(b[0] - a[0], b[1] - a[1])
 
     def listen(self, t: float, dt: float, whale: tuple[float, float], vocal: bool, rng: np.random.Generator) -> None:
         """Collect the clicks heard during the step [t - dt, t)."""
