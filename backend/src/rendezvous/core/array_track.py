@@ -3,8 +3,9 @@
 A batch carries one array pose, but its detections span ~10 s while the array moves 20-60 m. When boat fixes are
 available, each detection is placed on the boat's own track ``tow`` metres (along the track) behind the boat at
 the detection's time, its axis heading being the wake's local direction there (over +-``AXIS_SPAN_M`` along the
-track: the array streams behind the boat along its wake, so in a turn its axis is not the chord to the boat). The tow length is calibrated online as the median distance between the batches' poses and
-the boat at the same time; until then ``default_tow_m`` is used. Without fixes, the batch pose is extrapolated with
+track: the array streams behind the boat along its wake, so in a turn its axis is not the chord to the boat).
+The tow length is calibrated online as the median distance between the batches' poses and the boat at the same
+time; until then ``default_tow_m`` is used. Without fixes, the batch pose is extrapolated with
 the array's velocity. All times in seconds, positions ENU metres, headings compass degrees.
 """
 
