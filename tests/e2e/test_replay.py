@@ -14,12 +14,19 @@ from typing import Any
 import pytest
 
 from .conftest import PageGuard, Server
-from .test_console import assert_stayed_local, login, small_touch_targets
+from .test_console import assert_stayed_local, login
+from .test_console import small_touch_targets as _small_touch_targets
 
 pytestmark = pytest.mark.e2e
 
 BELIEFS_TIMEOUT_MS = 120_000
 WHATIF_TIMEOUT_MS = 150_000
+
+
+def small_touch_targets(page: Any) -> list[str]:
+    """As the console's check, but timeline marks are pointers, not touch targets: a tap on their row (full width)
+    snaps to the nearest mark within 22 px."""
+    return [x for x in _small_touch_targets(page) if not x.startswith("timeline-mark ")]
 
 
 def live_beliefs(page: Any) -> tuple[float, list[dict[str, Any]]]:
@@ -44,13 +51,19 @@ def open_replay(page: Any) -> None:
     page.wait_for_selector("[data-testid=replay-info][data-state=ready]", timeout=30_000)
 
 
-def seek(page: Any, t: float) -> None:
+def seek(page: Any, t: float, exact: bool = True) -> None:
+    """Drag the scrubber to t (the range input keeps ~15 digits: the exact time then comes from the debug hook)."""
     page.get_by_test_id("replay-scrubber").fill(repr(t))
     page.wait_for_function(
-        "(t) => Math.abs(Number(document.querySelector('[data-testid=replay-time]').dataset.t) - t) < 1e-6",
+        "(t) => Math.abs(Number(document.querySelector('[data-testid=replay-time]').dataset.t) - t) < 0.01",
         arg=t,
         timeout=10_000,
     )
+    if exact:
+        page.evaluate("(t) => window.rendezvousReplayDebug.seek(t)", t)
+        page.wait_for_function(
+            "(t) => Number(document.querySelector('[data-testid=replay-time]').dataset.t) === t", arg=t, timeout=5_000
+        )
 
 
 def wait_snapshot(page: Any, testid: str, t: float) -> None:
@@ -88,7 +101,7 @@ def test_replay_scrubber_shows_what_the_live_view_showed(
     assert replay_candidates(page) == seen, "the replay at t shows the candidates the live view showed at t"
     status = page.get_by_test_id("replay-map-beliefs")
     assert int(status.get_attribute("data-count") or -1) == len(seen)
-    assert f"#replay?e=" in page.url and f"&t={t_live:.1f}" in page.url, "the seek point is in the URL"
+    assert "#replay?e=" in page.url and f"&t={t_live:.1f}" in page.url, "the seek point is in the URL"
     page.screenshot(path=str(output_dir / "replay-seek-landscape.png"))
     assert small_touch_targets(page) == []
 

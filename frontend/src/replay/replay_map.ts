@@ -35,6 +35,8 @@ export class ReplayMap {
   private readonly cache = new Map<number, BeliefSnapshot | null>();
   private wanted = -1;
   private inflight = new Set<number>();
+  /** bumped by reset(): answers to requests made before it are dropped */
+  private generation = 0;
   shownSeq = -1;
   private state: ConsoleState | null = null;
   private hl: string | null = null;
@@ -64,6 +66,7 @@ export class ReplayMap {
 
   /** Forget cached snapshots (another encounter or what-if run: seqs mean something else now). */
   reset(): void {
+    this.generation++;
     this.cache.clear();
     this.inflight.clear();
     this.shownSeq = -1;
@@ -79,10 +82,13 @@ export class ReplayMap {
     if (this.cache.has(seq)) { this.shownSeq = seq; return this.cache.get(seq) ?? null; }
     if (!this.inflight.has(seq)) {
       this.inflight.add(seq);
+      const gen = this.generation;
       this.o.fetchAt(st).then((body) => {
+        if (gen !== this.generation) return;
         this.remember(seq, isObj(body) ? parseBeliefs(body.snapshot) : null);
         this.error = null;
-      }, (err: Error) => { this.error = err.message; }).finally(() => {
+      }, (err: Error) => { if (gen === this.generation) this.error = err.message; }).finally(() => {
+        if (gen !== this.generation) return;
         this.inflight.delete(seq);
         if (this.wanted === seq) this.o.onLoaded();
       });
@@ -123,9 +129,10 @@ export class ReplayMap {
     this.ring.clearLayers();
     const b = this.hl === null ? undefined : this.state?.beliefs?.beliefs.find((x) => x.id === this.hl);
     if (!b) return;
+    const color = getComputedStyle(document.body).getPropertyValue("--focus").trim() || "#ff922b";
     for (const c of b.candidates) {
-      L.circleMarker([c.lat, c.lon], { radius: 28, className: "replay-ring", interactive: false, weight: 3,
-        fill: false }).addTo(this.ring);
+      L.circleMarker([c.lat, c.lon], { radius: 28, color, interactive: false, weight: 3, fill: false })
+        .addTo(this.ring);
     }
   }
 

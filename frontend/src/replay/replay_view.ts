@@ -54,6 +54,8 @@ export class ReplayView {
   private tl: Timeline | null = null;
   private name: string | null = null;
   private run: RunSummary | null = null;
+  /** the run whose snapshots the what-if map holds */
+  private wmapRun: string | null = null;
   private frame: number | null = null;
   private lastMs = 0;
   private dirty = true;
@@ -92,7 +94,7 @@ export class ReplayView {
     fwd.addEventListener("click", () => this.seek(this.play.t + 60));
     this.playBtn.addEventListener("click", () => this.toggle());
     this.speed.addEventListener("change", () => { this.play.setSpeed(Number(this.speed.value)); });
-    this.scrubber.addEventListener("input", () => this.seek(Number(this.scrubber.value)));
+    for (const ev of ["input", "change"]) this.scrubber.addEventListener(ev, () => this.seek(Number(this.scrubber.value)));
     this.select.addEventListener("change", () => void this.load(this.select.value, null));
     this.whatifBtn.addEventListener("click", () => this.showPanel(this.panel.el.hidden));
     const bar = h("header", { class: "status-bar replay-bar", "data-testid": "replay-bar" },
@@ -297,7 +299,6 @@ export class ReplayView {
   }
 
   private onRun(s: RunSummary): void {
-    const same = this.run?.id === s.id;
     this.run = s;
     const pct = Math.round(s.progress * 100);
     const text = s.status === "done"
@@ -307,7 +308,8 @@ export class ReplayView {
     this.panel.setStatus(s.status, text, s.id);
     if (s.status !== "done") return;
     this.showWhatifMap(true);
-    if (!same) this.wmap?.reset();
+    if (this.wmapRun !== s.id) this.wmap?.reset();
+    this.wmapRun = s.id;
     this.wmap?.setSnapshots(s.snapshots);
     if (this.wmap) this.wmap.titleEl.textContent = whatIfTitle(s);
     this.applyTimeline();
@@ -326,6 +328,7 @@ export class ReplayView {
     } else if (!on && this.wmap !== null) {
       this.wmap.destroy();
       this.wmap = null;
+      this.wmapRun = null;
       requestAnimationFrame(() => this.invalidate());
     }
     setAttrs(this.maps, { "data-whatif": String(this.wmap !== null) });

@@ -5,7 +5,9 @@
  * `highlight(id)` marks a group's row and marks (hovering the group on a map).
  */
 import { h, setAttrs } from "../ui/dom";
-import { type BeliefSpan, type Mark, rowOf, rows, tOf } from "./timeline_model";
+import { type BeliefSpan, type Mark, nearestMark, rowOf, rows, tOf } from "./timeline_model";
+
+const SNAP_PX = 22;
 
 export interface TimelineSource {
   source: "recorded" | "whatif";
@@ -69,9 +71,12 @@ export class TimelineView {
       b.addEventListener("mouseleave", () => this.o.onHoverBelief(null));
       track.append(b);
     }
+    // A tap on the row (the touch target: marks are too narrow for fingers) snaps to a mark within 22 px.
     track.addEventListener("click", (e) => {
       const r = track.getBoundingClientRect();
-      this.o.onSeek(tOf(e.clientX - r.left, this.t0, this.t1, r.width));
+      const x = e.clientX - r.left;
+      const near = nearestMark(src.marks, row, x, this.t0, this.t1, r.width, SNAP_PX);
+      this.o.onSeek(near !== null ? near.t : tOf(x, this.t0, this.t1, r.width));
     });
     return h("div", { class: "tl-row", "data-row": row, "data-source": src.source, "data-highlight": "false" },
       label, track);

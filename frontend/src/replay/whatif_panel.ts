@@ -62,7 +62,8 @@ export class WhatIfPanel {
   private readonly inputs = new Map<string, HTMLInputElement>();
 
   constructor(onRun: (body: WhatIfBody) => void, onClose: () => void) {
-    this.form = h("form", { class: "whatif-form" });
+    // novalidate: the server checks the bounds (incl. exclusive ones) and says which setting is wrong
+    this.form = h("form", { class: "whatif-form", novalidate: true });
     this.planner = h("input", { type: "checkbox", "data-testid": "whatif-planner", checked: true });
     this.runBtn = h("button", { type: "submit", class: "btn btn-primary", "data-testid": "whatif-run" }, "Run what-if");
     this.status = h("div", { class: "whatif-status", "data-testid": "whatif-status", "data-state": "idle",

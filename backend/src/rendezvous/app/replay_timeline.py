@@ -1,7 +1,7 @@
 """The timeline of an encounter for browser replay: marks (status changes, decisions, commands) and snapshot times.
 
-Pure functions over stored events (the routes fetch them), and `snapshot_times` (one narrow SQL read, so the
-timeline never loads the snapshots' particle clouds). Times are the events' `t` (UTC / trace seconds).
+Pure functions over stored events (the routes fetch them), and `snapshot_times` (one narrow SQL read of the events
+table, so the timeline never loads the snapshots' particle clouds). Times are the events' `t` (UTC / trace seconds).
 A mark is `{t, seq, kind, belief, label}`: `kind` one of status | proposal | resolution | command | operator |
 advice | sighting; `belief` the whale group it is about (belief id) or null.
 """
@@ -11,9 +11,6 @@ from __future__ import annotations
 from collections.abc import Iterable
 from typing import Any
 
-from sqlalchemy import select
-
-from rendezvous.adapters.store_schema import events as events_table
 from rendezvous.app.pipeline_types import StoredEvent
 
 MARK_TYPES = (
@@ -56,8 +53,8 @@ def _label(ev: StoredEvent) -> tuple[str, str | None] | None:
         by = f" by {p.get('resolved_by')}" if p.get("resolved_by") else ""
         return f"proposal {p.get('id')} {p.get('status')}{by}", None
     if ev.type == "uav_command":
-        if p.get("stage") not in _COMMAND_SHOWN:
-            return None
+        if p.get("stage") not in _COMMAND_SHOWN or p.get("kind") == "set_home":
+            return None  # home updates follow the boat every few seconds: not a decision
         reason = f" · {_text(p.get('reason'), 60)}" if p.get("reason") else ""
         return f"UAV {p.get('kind')} {p.get('stage')} ({p.get('origin')}){reason}", None
     if ev.type == "operator_action":
@@ -117,14 +114,14 @@ def timeline(
 
 def snapshot_times(store: Any, encounter: str, t_from: float | None, t_to: float | None) -> list[tuple[int, float]]:
     """(seq, t) of an encounter's belief snapshots, oldest first (at most MAX_SNAPSHOTS)."""
-    col = events_table.c
-    q = select(col.seq, col.t).where(
-        col.encounter_id == store.ensure_encounter_id(encounter), col.type == "belief_snapshot"
-    )
+    sql = "SELECT seq, t FROM events WHERE encounter_id = ? AND type = 'belief_snapshot'"
+    args: list[Any] = [store.ensure_encounter_id(encounter)]
     if t_from is not None:
-        q = q.where(col.t >= t_from)
+        sql += " AND t >= ?"
+        args.append(t_from)
     if t_to is not None:
-        q = q.where(col.t <= t_to)
+        sql += " AND t <= ?"
+        args.append(t_to)
     with store.engine.connect() as conn:
-        found = conn.execute(q.order_by(col.seq).limit(MAX_SNAPSHOTS)).all()
+        found = conn.exec_driver_sql(f"{sql} ORDER BY seq LIMIT {MAX_SNAPSHOTS}", tuple(args)).all()
     return [(int(s), float(t)) for s, t in found]
