@@ -19,6 +19,8 @@ export class ClusterFansLayer implements MapLayer {
   private drawn: BeliefSnapshot | null = null;
   private key = "";
   private fans: ClusterFan[] = [];
+  private paths: L.Path[] = [];
+  private aboveSeq = -1;
 
   constructor(private readonly renderers: Renderers) {}
 
@@ -28,11 +30,20 @@ export class ClusterFansLayer implements MapLayer {
     // Redraw on a new snapshot, a theme change, a fading step or a stale flip (not on every 1 s tick).
     const key = `${ctx.palette.version}|${fans.map((f) => `${Math.round(f.opacity * 10)}${f.stale ? "s" : ""}${
       f.stale ? Math.floor(f.ageS / 60) : ""}`).join(",")}`;
-    if (snap === this.drawn && key === this.key) return;
+    const batches = ctx.state.acoustic;
+    const newestSeq = batches.length ? batches[batches.length - 1].seq : -1;
+    if (snap === this.drawn && key === this.key) {
+      // new raw bearing fans are drawn after ours on the shared canvas: keep the groups' fans on top
+      if (newestSeq !== this.aboveSeq) for (const p of this.paths) p.bringToFront();
+      this.aboveSeq = newestSeq;
+      return;
+    }
     this.drawn = snap;
     this.key = key;
     this.fans = fans;
+    this.aboveSeq = newestSeq;
     this.layer.clearLayers();
+    this.paths = [];
     for (const f of fans) this.draw(f, ctx);
   }
 
@@ -46,15 +57,15 @@ export class ClusterFansLayer implements MapLayer {
       fillColor: color, fillOpacity: f.stale ? 0 : (ghost ? 0.04 : f.role === "real" ? 0.28 : 0.18) * f.opacity,
     };
     const [lat, lon] = f.origin;
-    L.polygon(wedge(lat, lon, f.bearing, f.halfWidthDeg, f.lengthM, 6), style).addTo(this.layer);
+    this.paths.push(L.polygon(wedge(lat, lon, f.bearing, f.halfWidthDeg, f.lengthM, 6), style).addTo(this.layer));
     // Centre line: the bearing itself, so a narrow wedge still reads at low zoom; a light casing sets a group's fan
     // apart from the raw bearing fans underneath.
     const line: [number, number][] = [[lat, lon], destination(lat, lon, f.bearing, f.lengthM)];
     if (!ghost && !f.stale) {
-      L.polyline(line, { renderer: this.renderers.data, interactive: false, color: ctx.palette.sea, weight: 5,
-        opacity: 0.8 * f.opacity }).addTo(this.layer);
+      this.paths.push(L.polyline(line, { renderer: this.renderers.data, interactive: false, color: ctx.palette.sea,
+        weight: 5, opacity: 0.8 * f.opacity }).addTo(this.layer));
     }
-    L.polyline(line, { ...style, weight: ghost ? 1 : 2, fill: false }).addTo(this.layer);
+    this.paths.push(L.polyline(line, { ...style, weight: ghost ? 1 : 2, fill: false }).addTo(this.layer));
     const name = f.belief ?? "unmatched";
     const text = `${name}${ghost ? " (mirror)" : ""}${f.stale ? ` · ${formatAge(f.ageS)} old` : ""}`;
     L.marker(destination(lat, lon, f.bearing, f.lengthM), { interactive: false, keyboard: false,
