@@ -160,7 +160,7 @@ class Estimator:
         return Detections(t, axis, sigma, amp, e, n, h)
 
     def _associate(self, clusters: list[Cluster]) -> tuple[dict[int, int], set[int]]:
-        """Hungarian matching; also the clusters inside some belief's gate (never used to start a belief)."""
+        """Hungarian matching; also the clusters inside a vocal belief's gate (never used to start a belief)."""
         if not clusters or not self.beliefs:
             return {}, set()
         t0 = min(c.t for c in clusters)
@@ -189,7 +189,10 @@ class Estimator:
                 if inside:
                     cost[i, j] = nll + amplitude_cost(c.amplitude_db, b.amplitude_db, self.p.amplitude_scale_db)
         res = assign(np.where(np.isfinite(cost), cost, 1e9), np.isfinite(cost), NEW_GROUP_COST)
-        return dict(res.pairs), {i for i in range(len(clusters)) if np.any(np.isfinite(cost[i]))}
+        # Only a group being heard blocks a new belief (a second cluster of it is not a new group); a silent
+        # belief that coasted into a wide cloud gates almost every bearing, and must not stop a group from starting.
+        vocal = np.array([b.state.status == "vocal" for b in self.beliefs])
+        return dict(res.pairs), {i for i in range(len(clusters)) if np.any(np.isfinite(cost[i]) & vocal)}
 
     def _sigma(self, c: Cluster) -> float:
         """Std (deg) of a cluster's axis angle: random part, batch-common part, and array-heading uncertainty."""
