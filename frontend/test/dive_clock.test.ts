@@ -1,7 +1,6 @@
 import assert from "node:assert/strict";
 import { describe, it } from "node:test";
 import { diveClockView, diveClockViews, formatClock, newlyOpened, parseDiveClocks } from "../src/state/dive_clock";
-import type { WindowState } from "../src/state/dive_clock";
 import { initialState, reduce } from "../src/state/reducer";
 import type { DiveClock } from "../src/state/types";
 
@@ -50,18 +49,23 @@ describe("dive clocks", () => {
     assert.equal(v.sinceS, 100);
     assert.equal(v.sinceLabel, "since clicks stopped");
     assert.deepEqual(v.rangeS, [140, 430, 730]);
-    assert.equal(v.alert, true);
+    assert.equal(v.alert, false, "silent may be a pause: no alert");
+    const surfaced = diveClockView(clock({ ...SILENT, status: "surfaced" }), 1600);
+    assert.equal(surfaced.state, "surface");
+    assert.equal(surfaced.alert, true);
     assert.equal(diveClockView(clock(SILENT), 1600 + 120).stale, true);
   });
 
-  it("orders open windows first and alerts only on a window seen closed", () => {
+  it("orders open windows first and alerts only on a change seen by this tablet", () => {
     const views = diveClockViews([clock(DIVING), clock(SILENT)], 1600);
     assert.deepEqual(views.map((v) => v.id), ["g2", "g1"]);
     assert.deepEqual(diveClockViews([clock(DIVING)], null), []);
-    const prev = new Map<string, WindowState>([["g1", "closed"]]);
-    assert.deepEqual(newlyOpened(prev, diveClockViews([clock(DIVING)], 2200)), ["g1"]);
+    const before = new Map(diveClockViews([clock(DIVING), clock(SILENT)], 2100).map((v) => [v.id, v.alert]));
+    assert.deepEqual([...before], [["g2", false], ["g1", false]]);
+    assert.deepEqual(newlyOpened(before, diveClockViews([clock(DIVING), clock(SILENT)], 2200)), ["g1"]);
+    assert.deepEqual(newlyOpened(before, diveClockViews([clock({ ...SILENT, status: "surfaced" })], 1600)), ["g2"]);
     assert.deepEqual(newlyOpened(new Map(), diveClockViews([clock(DIVING)], 2200)), [], "first sight: no alert");
-    assert.deepEqual(newlyOpened(new Map([["g1", "open"]]), diveClockViews([clock(DIVING)], 2300)), []);
+    assert.deepEqual(newlyOpened(new Map([["g1", true]]), diveClockViews([clock(DIVING)], 2300)), []);
   });
 
   it("formats clocks", () => {

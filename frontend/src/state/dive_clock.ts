@@ -7,7 +7,7 @@ import { isObj, num } from "./parse";
 import type { DiveClock } from "./types";
 
 /** closed: diving, window not open yet; open: diving, inside the window; overdue: past its 95 % time;
- * surface: silent or surfaced (the window is now, until the group dives again). */
+ * surface: silent or surfaced (the window is now, until the group dives again; only `surfaced` alerts). */
 export type WindowState = "closed" | "open" | "overdue" | "surface";
 
 export interface DiveClockView {
@@ -25,7 +25,7 @@ export interface DiveClockView {
   rangeS: [number, number, number];
   /** one line for the operator */
   text: string;
-  /** the window is open (or the group is at the surface): the panel alerts */
+  /** the window is open, or the estimator says the group surfaced (not merely silent): the panel alerts */
   alert: boolean;
   /** the snapshot it came from is older than the limit */
   stale: boolean;
@@ -79,7 +79,8 @@ export function diveClockView(c: DiveClock, now: number, staleAfterS = 60): Dive
     const r: [number, number, number] = [rel(c.end_t[0]), rel(c.end_t[1]), rel(c.end_t[2])];
     const text = r[2] <= 0 ? "surface stay longer than the model expects: may dive any moment"
       : `likely at the surface; dives again in ~${formatMin(r[1])} (${formatMin(r[0])}–${formatMin(r[2])})`;
-    return { ...base, state: "surface", opensInS: null, rangeS: r, text, alert: true };
+    // silent may be a pause in clicking: only a surfacing the estimator believes (surfaced) alerts
+    return { ...base, state: "surface", opensInS: null, rangeS: r, text, alert: c.status === "surfaced" };
   }
   const r: [number, number, number] = [rel(c.start_t[0]), rel(c.start_t[1]), rel(c.start_t[2])];
   if (now < c.opens_t) {
@@ -103,7 +104,8 @@ export function diveClockViews(clocks: readonly DiveClock[], now: number | null,
     .sort((a, b) => order[a.state] - order[b.state] || (a.opensInS ?? 0) - (b.opensInS ?? 0) || a.id.localeCompare(b.id));
 }
 
-/** Groups whose window opened since `prev` (group id -> last state seen); groups seen for the first time don't. */
-export function newlyOpened(prev: ReadonlyMap<string, WindowState>, views: readonly DiveClockView[]): string[] {
-  return views.filter((v) => v.alert && prev.get(v.id) === "closed").map((v) => v.id);
+/** Groups that started alerting since `prev` (group id -> was alerting when last seen); groups seen for the first
+ * time do not (a tablet joining late is not told old news as if it were new). */
+export function newlyOpened(prev: ReadonlyMap<string, boolean>, views: readonly DiveClockView[]): string[] {
+  return views.filter((v) => v.alert && prev.get(v.id) === false).map((v) => v.id);
 }

@@ -2,7 +2,7 @@
  * Dive clocks in the UAV card, right under its battery clock (together they decide launch or wait): one row per
  * group with the time since its clicks began (diving) or stopped (silent / surfaced), where the dive model's next
  * surfacing window stands, and an alert (highlighted row + an assertive live region with an OK button) when a window
- * this tablet saw closed opens. State from state/dive_clock.ts; times on the server clock.
+ * this tablet saw closed opens or a group it saw diving or silent is reported surfaced. State from state/dive_clock.ts; times on the server clock.
  */
 import { diveClockViews, formatClock, newlyOpened, type DiveClockView, type WindowState } from "../state/dive_clock";
 import type { ConsoleState } from "../state/types";
@@ -31,7 +31,7 @@ export class DiveClockPanel {
   private readonly alertText = h("span", { class: "dive-alert-text" });
   private readonly alertBox: HTMLElement;
   private readonly rows = new Map<string, Row>();
-  private readonly seen = new Map<string, WindowState>();
+  private readonly seen = new Map<string, boolean>();
   /** groups whose window opened while watching and is not acknowledged yet */
   private alerts: string[] = [];
 
@@ -49,7 +49,7 @@ export class DiveClockPanel {
     const views = diveClockViews(state.diveClocks, now);
     const opened = newlyOpened(this.seen, views);
     this.seen.clear();
-    for (const v of views) this.seen.set(v.id, v.state);
+    for (const v of views) this.seen.set(v.id, v.alert);
     const alerting = new Set(views.filter((v) => v.alert).map((v) => v.id));
     this.alerts = [...this.alerts.filter((id) => alerting.has(id)), ...opened.filter((id) => !this.alerts.includes(id))];
     setText(this.flight, remainingFlightS === null ? "" : `· UAV flight left ${formatFlightTime(remainingFlightS)}`);
@@ -93,8 +93,8 @@ export class DiveClockPanel {
 
   private renderAlert(views: DiveClockView[]): void {
     this.alertBox.hidden = views.length === 0;
-    const text = views.map((v) => v.state === "surface" ? `${v.id} stopped clicking: may be at the surface`
-      : `${v.id}: surfacing window open`).join(" · ");
+    const text = views.map((v) => v.state === "surface" ? `${v.id} surfaced (estimator)`
+      : v.state === "overdue" ? `${v.id}: surfacing overdue` : `${v.id}: surfacing window open`).join(" · ");
     setText(this.alertText, text);
     setAttrs(this.alertBox, { "data-ids": views.map((v) => v.id).join(",") });
   }
