@@ -6,10 +6,12 @@ import type { DiveClock } from "../src/state/types";
 
 // What app/dive_clock.py publishes for a group clicking since t=1000, computed at t=1600 (default dive model)
 const DIVING = { id: "g1", status: "vocal", phase: "dive", basis: "clicks_began", since_t: 1000, elapsed_s: 600,
-  t: 1600, at_surface: false, opens_t: 2130, start_t: [2130, 3030, 4910], end_t: [2520, 3570, 5470],
+  t: 1600, at_surface: false, opens_t: 2130, overdue_t: 4910, start_t: [2130, 3030, 4910], end_t: [2520, 3570, 5470],
   start_mean_t: 3173.5, end_mean_t: 3709.9 };
 const SILENT = { id: "g2", status: "silent", phase: "surface", basis: "clicks_stopped", since_t: 1500, elapsed_s: 100,
-  t: 1600, at_surface: true, opens_t: 1500, start_t: [1500, 1500, 1500], end_t: [1740, 2030, 2330] };
+  t: 1600, at_surface: true, opens_t: 1500, overdue_t: 2330, start_t: [1500, 1500, 1500], end_t: [1740, 2030, 2330] };
+// the same dive at t=2150: the conditioned 5 % has moved ahead (2290) but the window opened at 2130 and stays open
+const DIVING_LATER = { ...DIVING, t: 2150, elapsed_s: 1150, start_t: [2290, 3350, 5040], end_t: [2700, 3900, 5600] };
 
 function clock(v: Record<string, unknown>): DiveClock {
   const c = parseDiveClocks([v]);
@@ -41,6 +43,10 @@ describe("dive clocks", () => {
     assert.equal(open.opensInS, 0);
     assert.match(open.text, /OPEN: likely within 45 min/);
     assert.equal(diveClockView(c, 5000).state, "overdue");
+    const later = diveClockView(clock(DIVING_LATER), 2150);
+    assert.equal(later.state, "open", "open from the dive's own 5 % time, not the moving conditioned one");
+    assert.deepEqual(later.rangeS, [140, 1200, 2890]);
+    assert.equal(diveClockView(clock({ ...DIVING, overdue_t: undefined }), 4900).state, "open", "old servers");
   });
 
   it("silent: at the surface since the clicks stopped, dives again per the surface duration", () => {

@@ -6,7 +6,8 @@
 import { isObj, num } from "./parse";
 import type { DiveClock } from "./types";
 
-/** closed: diving, window not open yet; open: diving, inside the window; overdue: past its 95 % time;
+/** closed: diving, window not open yet (before the dive's 5 % time); open: inside the window; overdue: past the
+ * dive's 95 % time;
  * surface: silent or surfaced (the window is now, until the group dives again; only `surfaced` alerts). */
 export type WindowState = "closed" | "open" | "overdue" | "surface";
 
@@ -45,10 +46,11 @@ export function parseDiveClock(v: unknown): DiveClock | null {
   if (!isObj(v) || typeof v.id !== "string") return null;
   const since = num(v.since_t), t = num(v.t), opens = num(v.opens_t), start = triple(v.start_t), end = triple(v.end_t);
   if (since === null || t === null || opens === null || start === null || end === null) return null;
+  const overdue = num(v.overdue_t) ?? start[2];
   const phase = v.phase === "surface" ? "surface" : "dive";
   return { id: v.id, status: typeof v.status === "string" ? v.status : "unknown", phase,
     basis: typeof v.basis === "string" ? v.basis : "", since_t: since, t, at_surface: v.at_surface === true || phase === "surface",
-    opens_t: opens, start_t: start, end_t: end };
+    opens_t: opens, overdue_t: overdue, start_t: start, end_t: end };
 }
 
 /** A list of dive clocks; anything malformed is dropped. Not a list: null (keep what we had). */
@@ -88,7 +90,7 @@ export function diveClockView(c: DiveClock, now: number, staleAfterS = 60): Dive
       text: `window opens in ${formatMin(c.opens_t - now)}; surfaces likely in ${formatMin(r[0])}–${formatMin(r[2])}`
         + ` (median ${formatMin(r[1])})` };
   }
-  if (now < c.start_t[2]) {
+  if (now < c.overdue_t) {
     return { ...base, state: "open", opensInS: 0, rangeS: r, alert: true,
       text: `surfacing window OPEN: likely within ${formatMin(r[2])} (median ${formatMin(r[1])})` };
   }

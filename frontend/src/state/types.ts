@@ -82,7 +82,8 @@ export interface OperatingArea {
 
 /**
  * A group's dive clock (server app/dive_clock.py): since when it dives or has been silent, and the dive model's
- * next surfacing window as absolute times (s) with (5 %, 50 %, 95 %) quantiles.
+ * next surfacing window as absolute times (s); `start_t` / `end_t` are (5 %, 50 %, 95 %) quantiles conditioned on
+ * the time already spent.
  */
 export interface DiveClock {
   id: string;
@@ -94,8 +95,10 @@ export interface DiveClock {
   /** snapshot time the window was computed at */
   t: number;
   at_surface: boolean;
-  /** the window opens (5 % quantile of the surfacing time) */
+  /** the window opens / is overdue: the 5 % / 95 % times of this whole dive (or surface stay) from since_t; fixed
+   * while it lasts */
   opens_t: number;
+  overdue_t: number;
   start_t: [number, number, number];
   end_t: [number, number, number];
 }

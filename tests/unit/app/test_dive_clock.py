@@ -29,18 +29,28 @@ def test_diving_group_window_matches_the_dive_model() -> None:
     for got, q in zip(clock["start_t"], Q, strict=True):
         want = 1600.0 + dive_model.remaining_quantile("dive", 600.0, q)
         assert want - STEP_S - 0.1 <= got <= want + 0.1, (q, got, want)
-    assert clock["opens_t"] == clock["start_t"][0]
+    assert clock["opens_t"] == clock["start_t"][0]  # below the floor, conditioning changes nothing
+    assert clock["overdue_t"] == clock["start_t"][2]
     # the surface stay follows: its end is later than the start by about the 540 s mean surface duration
     assert clock["end_mean_t"] - clock["start_mean_t"] == pytest.approx(540.0, abs=STEP_S)
 
 
-def test_long_dive_narrows_the_window() -> None:
-    """50 min into a dive (mean 34 min) surfacing is near: the window opens within a minute."""
-    clock = dive_clock({"id": "g1", "status": "vocal", "status_since_t": 1000.0}, 4000.0)
-    assert clock["elapsed_s"] == 3000.0
-    assert clock["opens_t"] - 4000.0 == pytest.approx(dive_model.remaining_quantile("dive", 3000.0, 0.05), abs=STEP_S)
-    assert clock["opens_t"] - 4000.0 < 60.0
-    assert clock["start_t"][1] - 4000.0 == pytest.approx(500.0, abs=STEP_S)  # median remaining at e = 3000 s
+def test_long_dive_window_is_open_and_narrows() -> None:
+    """50 min into a dive (mean 34 min): the window opened at the floor (19 min) and stays open; surfacing is near."""
+    b = {"id": "g1", "status": "vocal", "status_since_t": 1000.0}
+    clocks = [dive_clock(b, t) for t in (1600.0, 2130.0, 2150.0, 2500.0, 4000.0)]
+    # opening and overdue times belong to the dive, not to the snapshot: they never move while it lasts
+    assert {c["opens_t"] for c in clocks} == {clocks[0]["opens_t"]}
+    assert {c["overdue_t"] for c in clocks} == {clocks[0]["overdue_t"]}
+    assert clocks[0]["opens_t"] == pytest.approx(1000.0 + 1140.0, abs=STEP_S)  # the 1140 s floor holds the 5 %
+    assert clocks[0]["overdue_t"] == pytest.approx(1000.0 + 2040.0 + 1.6449 * 1140.0, abs=STEP_S)
+    # whereas the conditioned 5 % keeps moving ahead of the clock (why it is not the opening time)
+    assert clocks[2]["start_t"][0] > 2150.0 + 100.0
+    last = clocks[-1]
+    assert last["elapsed_s"] == 3000.0 and last["opens_t"] < 4000.0 < last["overdue_t"]
+    assert last["start_t"][0] - 4000.0 == pytest.approx(dive_model.remaining_quantile("dive", 3000.0, 0.05), abs=STEP_S)
+    assert last["start_t"][0] - 4000.0 < 60.0
+    assert last["start_t"][1] - 4000.0 == pytest.approx(500.0, abs=STEP_S)  # median remaining at e = 3000 s
 
 
 def test_silent_group_is_at_the_surface_since_its_clicks_stopped() -> None:
@@ -48,6 +58,7 @@ def test_silent_group_is_at_the_surface_since_its_clicks_stopped() -> None:
     assert clock["phase"] == "surface" and clock["at_surface"] and clock["basis"] == "clicks_stopped"
     assert clock["since_t"] == 1500.0 and clock["elapsed_s"] == 100.0
     assert clock["start_t"] == [1500.0, 1500.0, 1500.0] and clock["opens_t"] == 1500.0
+    assert clock["overdue_t"] == pytest.approx(1500.0 + 540.0 + 1.6449 * 180.0, abs=STEP_S)  # 95 % surface stay
     # surface 540 +- 180 s: 5 % at 540 - 1.645 * 180 = 244 s, median 540 s, 95 % 836 s of stay, 100 s already spent
     assert [e - 1600.0 for e in clock["end_t"]] == pytest.approx([144.0, 440.0, 736.0], abs=STEP_S + 1.0)
 

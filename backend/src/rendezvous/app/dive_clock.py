@@ -6,10 +6,16 @@ Same reading of a belief as the planner (app/planner_consumer.py `_groups`): `vo
 `silent` / `surfaced` = at the surface since the clicks stopped (min of `status_since_t` and `last_match_t`).
 Window times are absolute (the snapshot's time base: trace or UTC seconds), so the console can count down against the
 server clock between snapshots. Pure function of the snapshot; display only (`rendezvous track` never calls it).
+
+Two views of the window: `opens_t` / `overdue_t` are the 5 % / 95 % times of the whole dive (or surface stay) from
+`since_t` - fixed for one dive, so "the window opened" is an event that stays true (a conditioned 5 % quantile would
+always lie in the future and keep moving away); `start_t` / `end_t` are (5, 50, 95 %) quantiles conditioned on the
+time already spent, for "likely in N-M min".
 """
 
 from __future__ import annotations
 
+from functools import lru_cache
 from typing import Any
 
 from rendezvous.app.planner_consumer import LAST_SEEN_WINDOW_S
@@ -22,6 +28,12 @@ STEP_S = 10.0
 
 def _r(x: float) -> float:
     return round(float(x), 1)
+
+
+@lru_cache(maxsize=16)
+def _fresh(phase: dive_model.Phase, params: DiveParams) -> dive_model.SurfacingWindow:
+    """The window seen from the start of the phase (elapsed 0)."""
+    return dive_model.next_surfacing_window(phase, 0.0, params, STEP_S)
 
 
 def dive_clock(
@@ -42,6 +54,11 @@ def dive_clock(
     w = dive_model.next_surfacing_window(phase, elapsed, params, STEP_S)
     start = [_r(t + q) for q in w.start_q]
     end = [_r(t + q) for q in w.end_q]
+    fresh = _fresh(phase, params)
+    if phase == "dive":
+        opens, overdue = since + fresh.start_q[0], since + fresh.start_q[2]
+    else:  # at the surface since `since`; overdue once the stay outlasts 95 % of surface durations
+        opens, overdue = since, since + fresh.end_q[2]
     return {
         "id": belief.get("id"),
         "status": status,
@@ -51,7 +68,8 @@ def dive_clock(
         "elapsed_s": _r(elapsed),
         "t": t,
         "at_surface": w.at_surface,
-        "opens_t": start[0],
+        "opens_t": _r(opens),
+        "overdue_t": _r(overdue),
         "start_t": start,
         "end_t": end,
         "start_mean_t": _r(t + w.start_mean_s),
