@@ -180,6 +180,19 @@ class EventStore:
         self._queue.put(_Write(rows, fut, notify, items, encounter))
         return fut
 
+    def flush(self, timeout: float = 10.0) -> bool:
+        """Wait until every write queued before this call is committed (and its listener called); False on
+        timeout or when the store is closed."""
+        if self._closed:
+            return False
+        fut: Future[list[int]] = Future()
+        self._queue.put(_Write([], fut, False, [], ""))
+        try:
+            fut.result(timeout)
+        except Exception:  # noqa: BLE001 - a timeout or a failed commit: not flushed
+            return False
+        return True
+
     def append_many(self, items: Sequence[tuple[str, float, dict[str, Any]]], encounter: str) -> list[StoredEvent]:
         """Append and wait until durable; returns the stored events in order."""
         seqs = self.append_async(items, encounter).result()
@@ -233,7 +246,7 @@ class EventStore:
             return
         i = 0
         for w in group:
-            k = 0 if "__rejection__" in w.rows[0] else len(w.rows)
+            k = 0 if not w.rows or "__rejection__" in w.rows[0] else len(w.rows)
             mine = seqs[i : i + k]
             i += k
             if w.notify and self._listener is not None:

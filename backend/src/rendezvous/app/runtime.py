@@ -172,8 +172,10 @@ class Runtime:
             self.store.append_async([("clock", now, {"t": now})], self.encounter, notify=True)
 
     def drain(self, timeout: float = 10.0) -> bool:
-        """Wait until every committed input has been dispatched (tests, replay); False on timeout."""
+        """Wait until every input queued so far is committed and dispatched (tests, replay); False on timeout."""
         deadline = time.monotonic() + timeout
+        if not self.store.flush(timeout):
+            return False
         with self._idle:
             while self._in_flight > 0:
                 left = deadline - time.monotonic()
