@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Callable
 
 import numpy as np
@@ -176,6 +177,22 @@ def test_sighted_belief_is_not_dragged_by_the_boat_approaching_it() -> None:
     e, n = FRAME.to_enu(*(lambda c: (c["lon"], c["lat"]))(est.snapshot(400.0)["beliefs"][0]["candidates"][0]))
     # the boat moved 1000 m north; a followed-whale model would have moved the belief ~1000 m too
     assert float(np.hypot(e - 0.0, n - 1500.0)) < 250.0
+
+
+def test_the_same_group_tracked_twice_loses_its_duplicate() -> None:
+    """Two beliefs on one group: each batch goes to one of them; the one left out for duplicate_retire_s goes."""
+
+    def clone(est: Estimator, t: float) -> None:
+        if t == 300.0:
+            twin = copy.deepcopy(est.beliefs[0])
+            twin.id, twin.key = "g9", 99
+            est.beliefs.append(twin)
+
+    est, events = run(followed, t_end=600.0, extra=clone)
+    dup = [e for e in events if e[0] == "belief_status" and e[1].get("reason") == "duplicate of a group heard"]
+    assert len(dup) == 1 and 310.0 + EstimatorParams().duplicate_retire_s <= dup[0][1]["t"] <= 450.0
+    assert len(est.snapshot(600.0)["beliefs"]) == 1
+    assert best_error(est, 600.0, followed) < 150.0
 
 
 def test_maneuver_advice_every_interval() -> None:

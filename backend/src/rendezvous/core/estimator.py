@@ -41,6 +41,8 @@ class Belief:
     id: str | None = None
     n_matches: int = 1
     amplitude_db: float | None = None
+    shadowed_since: float | None = None
+    """Since when the clusters this belief could explain have gone to another belief (a duplicate), else None."""
 
 
 class Estimator:
@@ -133,7 +135,8 @@ class Estimator:
         )
         self.headings = [h for h in self.headings if h[0] >= t - 600.0] + [(t, self._pose(t)[1])]
         out: Emitted = []
-        matched, gated = self._associate(clusters)
+        matched, gated, feasible = self._associate(clusters)
+        self._mark_shadowed(matched, feasible, t)
         self.clusters = []
         for ci, c in enumerate(clusters):
             bi = matched.get(ci)
@@ -159,10 +162,20 @@ class Estimator:
         e, n, h = self.track.pose(t)
         return Detections(t, axis, sigma, amp, e, n, h)
 
-    def _associate(self, clusters: list[Cluster]) -> tuple[dict[int, int], set[int]]:
+    def _mark_shadowed(self, matched: dict[int, int], feasible: np.ndarray, t: float) -> None:
+        """A belief left unmatched while a cluster inside its gate went to another belief is shadowed: the same
+        group tracked twice. Matched or ungated, the mark clears (see `duplicate_retire_s` in on_clock)."""
+        winners = set(matched.values())
+        for j, b in enumerate(self.beliefs):
+            if j in winners or not any(bool(feasible[ci, j]) for ci in matched):
+                b.shadowed_since = None
+            elif b.shadowed_since is None:
+                b.shadowed_since = t
+
+    def _associate(self, clusters: list[Cluster]) -> tuple[dict[int, int], set[int], np.ndarray]:
         """Hungarian matching; also the clusters inside a vocal belief's gate (never used to start a belief)."""
         if not clusters or not self.beliefs:
-            return {}, set()
+            return {}, set(), np.zeros((len(clusters), len(self.beliefs)), dtype=bool)
         t0 = min(c.t for c in clusters)
         for b in self.beliefs:
             self._predict(b, t0)
@@ -192,7 +205,8 @@ class Estimator:
         # Only a group being heard blocks a new belief (a second cluster of it is not a new group); a silent
         # belief that coasted into a wide cloud gates almost every bearing, and must not stop a group from starting.
         vocal = np.array([b.state.status == "vocal" for b in self.beliefs])
-        return dict(res.pairs), {i for i in range(len(clusters)) if np.any(np.isfinite(cost[i]) & vocal)}
+        gated = {i for i in range(len(clusters)) if np.any(np.isfinite(cost[i]) & vocal)}
+        return dict(res.pairs), gated, np.isfinite(cost)
 
     def _sigma(self, c: Cluster) -> float:
         """Std (deg) of a cluster's axis angle: random part, batch-common part, and array-heading uncertainty."""
@@ -426,7 +440,10 @@ class Estimator:
             if b.id is None and t - b.created_t > self.p.tentative_retire_s:
                 continue
             limit = self.p.retire_s if b.n_matches >= self.p.established_matches else self.p.young_retire_s
-            if quiet > limit:
+            duplicate = b.shadowed_since is not None and t - b.shadowed_since >= self.p.duplicate_retire_s
+            if quiet > limit or duplicate:
+                if b.id is None:
+                    continue
                 out.append(
                     (
                         "belief_status",
@@ -436,7 +453,7 @@ class Estimator:
                             "status": b.state.status,
                             "previous": b.state.status,
                             "event": "retired",
-                            "reason": "not heard for too long",
+                            "reason": "duplicate of a group heard" if duplicate else "not heard for too long",
                         },
                     )
                 )

@@ -135,6 +135,13 @@ class EstimatorParams:
         ge=1,
         le=1000,
     )
+    duplicate_retire_s: float = _f(
+        120.0,
+        "s",
+        "a belief whose bearings keep going to another, heard belief for this long is a duplicate and is retired",
+        gt=0.0,
+        le=86_400.0,
+    )
     young_retire_s: float = _f(
         900.0,
         "s",
