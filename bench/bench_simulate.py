@@ -6,7 +6,8 @@
    200 m radius; success recomputed here from the output tracks and the truth; runs airborne on an empty battery.
    targets.md: floor 92 / 97 / 98 %, goal 98 / 99.5 / 100 %, paper 91.5 / 96.6 / 98.3 %.
 
-`--quick` runs 2 per day and 10 speed runs (for a smoke check); results go to bench/results/simulate.json.
+`--quick` runs 2 per day and 10 speed runs (for a smoke check); `--part speed|success` and `--minutes 5,10`
+measure one part (the other figures of bench/results/simulate.json are kept, each with its `measured_at`).
 """
 
 from __future__ import annotations
@@ -66,9 +67,10 @@ def speed(n_per_day: int) -> dict[str, Any]:
     }
 
 
-def success(n_per_day: int) -> dict[str, Any]:
+def success(n_per_day: int, minutes_list: list[int]) -> dict[str, Any]:
     table = {}
-    for minutes, (paper, floor, goal) in TARGETS.items():
+    for minutes in minutes_list:
+        paper, floor, goal = TARGETS[minutes]
         ok = total = empty = flights = 0
         per_day = {}
         for k, day in enumerate(DAYS):
@@ -104,11 +106,24 @@ def success(n_per_day: int) -> dict[str, Any]:
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="few runs (smoke check)")
+    ap.add_argument("--part", choices=("all", "speed", "success"), default="all", help="what to measure")
+    ap.add_argument("--minutes", default="5,10,15", help="flight times for the success table (comma-separated)")
     args = ap.parse_args()
-    res: dict[str, Any] = {"what": "rendezvous simulate: speed and success", "quick": args.quick}
-    res["speed"] = speed(5 if args.quick else 30)
-    print(json.dumps(res["speed"]), flush=True)
-    res["success"] = success(2 if args.quick else 8)
+    minutes = [int(m) for m in args.minutes.split(",") if m.strip()]
+    if any(m not in TARGETS for m in minutes):
+        ap.error(f"--minutes must be among {sorted(TARGETS)}")
+    # a partial run keeps the other figures of the last results file (each part says when it was measured)
+    res: dict[str, Any] = json.loads(OUT.read_text()) if OUT.is_file() and args.part != "all" else {}
+    res.update({"what": "rendezvous simulate: speed and success", "quick": args.quick})
+    stamp = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
+    if args.part in ("all", "speed"):
+        res["speed"] = speed(5 if args.quick else 30) | {"measured_at": stamp}
+        print(json.dumps(res["speed"]), flush=True)
+    if args.part in ("all", "success"):
+        table = res.get("success", {}) if args.part != "all" else {}
+        for key, row in success(2 if args.quick else 8, minutes).items():
+            table[key] = row | {"measured_at": stamp}
+        res["success"] = table
     OUT.parent.mkdir(parents=True, exist_ok=True)
     OUT.write_text(json.dumps(res, indent=1))
     print(f"wrote {OUT}")

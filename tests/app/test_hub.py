@@ -89,7 +89,9 @@ def test_live_view_has_mirror_pairs_and_no_fake_beliefs() -> None:
 def test_live_view_expires_and_supersedes_proposals() -> None:
     view = LiveView()
     view.apply(StoredEvent(1, "proposal", 10.0, {"id": "a", "kind": "takeoff", "expires_t": 40.0}, "e"))
-    view.apply(StoredEvent(2, "proposal", 20.0, {"id": "b", "kind": "takeoff", "expires_t": 50.0, "supersedes": "a"}, "e"))
+    view.apply(
+        StoredEvent(2, "proposal", 20.0, {"id": "b", "kind": "takeoff", "expires_t": 50.0, "supersedes": "a"}, "e")
+    )
     assert view.proposals["a"]["status"] == "superseded" and view.proposals["b"]["status"] == "pending"
     view.apply(StoredEvent(3, "clock", 50.0, {"t": 50.0}, "e"))
     assert view.proposals["b"]["status"] == "expired"

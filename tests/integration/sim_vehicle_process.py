@@ -36,8 +36,16 @@ class SimVehicleProcess:
 @contextmanager
 def sim_vehicle(personality: str, port: int, *extra: str) -> Iterator[SimVehicleProcess]:
     """Run `rendezvous sim-vehicle --personality P --connect udpout:127.0.0.1:PORT --control-stdin EXTRA...`."""
-    cmd = [*console_script(), "sim-vehicle", "--personality", personality, "--connect", f"udpout:127.0.0.1:{port}",
-           "--control-stdin", *extra]
+    cmd = [
+        *console_script(),
+        "sim-vehicle",
+        "--personality",
+        personality,
+        "--connect",
+        f"udpout:127.0.0.1:{port}",
+        "--control-stdin",
+        *extra,
+    ]
     proc = subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         assert proc.stdout is not None

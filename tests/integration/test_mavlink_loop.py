@@ -53,8 +53,7 @@ def wait(predicate: Any, timeout_s: float, every: Any = None) -> bool:
 
 
 def offset(lat: float, lon: float, east: float, north: float) -> tuple[float, float]:
-    return (lat + math.degrees(north / EARTH_R),
-            lon + math.degrees(east / (EARTH_R * math.cos(math.radians(lat)))))
+    return (lat + math.degrees(north / EARTH_R), lon + math.degrees(east / (EARTH_R * math.cos(math.radians(lat)))))
 
 
 def dist_m(lat0: float, lon0: float, lat1: float, lon1: float) -> float:
@@ -65,8 +64,15 @@ def dist_m(lat0: float, lon0: float, lat1: float, lon1: float) -> float:
 
 def uav_for_check(state: dict[str, Any]) -> safety.UavState:
     pos = state["position"]
-    return safety.UavState(pos["lat"], pos["lon"], pos["alt_m"] or 0.0, state["battery"]["pct"],
-                           state["remaining_flight_s"], state["link"] == "ok", bool(state["airborne"]))
+    return safety.UavState(
+        pos["lat"],
+        pos["lon"],
+        pos["alt_m"] or 0.0,
+        state["battery"]["pct"],
+        state["remaining_flight_s"],
+        state["link"] == "ok",
+        bool(state["airborne"]),
+    )
 
 
 @pytest.mark.parametrize(("personality", "port"), [("arducopter", 14660), ("px4", 14661)])
@@ -81,8 +87,13 @@ def test_takeoff_goto_orbit_and_return_to_a_moving_boat(personality: str, port: 
             assert wait(lambda: (bridge.state()["position"]["alt_m"] or 0) > 4.5, 8)
             lat, lon = offset(home["lat"], home["lon"], 50.0, 60.0)
             boat = safety.BoatState(home["lat"], home["lon"], vel_east_mps=2.0)
-            verdict = safety.check("goto", safety.Target(lat, lon, 6.0), uav_for_check(bridge.state()), boat,
-                                   safety.Limits(reserve_s=120.0, cruise_mps=12.0, return_alt_m=6.0))
+            verdict = safety.check(
+                "goto",
+                safety.Target(lat, lon, 6.0),
+                uav_for_check(bridge.state()),
+                boat,
+                safety.Limits(reserve_s=120.0, cruise_mps=12.0, return_alt_m=6.0),
+            )
             assert verdict.allowed and verdict.needed_s is not None and verdict.needed_s < 200
             assert bridge.execute("goto", {"lat": lat, "lon": lon, "alt_m": 6.0}).ok
 
@@ -90,8 +101,9 @@ def test_takeoff_goto_orbit_and_return_to_a_moving_boat(personality: str, port: 
                 return lambda: dist_m(la, lo, bridge.state()["position"]["lat"], bridge.state()["position"]["lon"]) < m
 
             assert wait(near(lat, lon, 2.0), 10)
-            assert bridge.execute("orbit", {"lat": lat, "lon": lon, "alt_m": 6.0, "radius_m": 15.0,
-                                            "speed_mps": 6.0}).ok
+            assert bridge.execute(
+                "orbit", {"lat": lat, "lon": lon, "alt_m": 6.0, "radius_m": 15.0, "speed_mps": 6.0}
+            ).ok
             orbit_mode = "CIRCLE" if personality == "arducopter" else "ORBIT"
             assert wait(lambda: bridge.state()["mode"] == orbit_mode, 5)
             time.sleep(1.5)  # 7.5 simulated seconds on the circle
@@ -111,8 +123,11 @@ def test_takeoff_goto_orbit_and_return_to_a_moving_boat(personality: str, port: 
 
             feed_boat()
             assert bridge.execute("rtl").ok
-            landed = wait(lambda: bridge.state()["landed"] == "on_ground" and bridge.state()["armed"] is False, 30,
-                          every=feed_boat)
+            landed = wait(
+                lambda: bridge.state()["landed"] == "on_ground" and bridge.state()["armed"] is False,
+                30,
+                every=feed_boat,
+            )
             assert landed
             state, (blat, blon) = bridge.state(), boat_now()
             assert dist_m(home["lat"], home["lon"], blat, blon) > 20.0  # the boat really moved
@@ -246,13 +261,18 @@ PLAIN_PYMAVLINK = textwrap.dedent("""
 def test_a_plain_pymavlink_script_flies_it(personality: str, port: int) -> None:
     """What an evaluation does: its own pymavlink code, MAVLink 2 auto-detected, pymavlink's own mode names."""
     with sim_vehicle(personality, port, *FAST):
-        out = subprocess.run([sys.executable, "-c", PLAIN_PYMAVLINK, str(port), personality], capture_output=True,
-                             text=True, timeout=60)
+        out = subprocess.run(
+            [sys.executable, "-c", PLAIN_PYMAVLINK, str(port), personality], capture_output=True, text=True, timeout=60
+        )
     assert out.returncode == 0, out.stderr[-2000:]
     assert out.stdout.strip() == "landed LAND"  # pymavlink names ArduCopter LAND and PX4 AUTO.LAND alike
 
 
 def test_console_script_rejects_bad_flags_in_one_line() -> None:
-    out = subprocess.run([*console_script(), "sim-vehicle", "--personality", "px4", "--connect", "udpout:x",
-                          "--drop-rate", "0.1"], capture_output=True, text=True, timeout=30)
+    out = subprocess.run(
+        [*console_script(), "sim-vehicle", "--personality", "px4", "--connect", "udpout:x", "--drop-rate", "0.1"],
+        capture_output=True,
+        text=True,
+        timeout=30,
+    )
     assert out.returncode == 2 and out.stderr.count("\n") == 1 and "bad MAVLink URL" in out.stderr

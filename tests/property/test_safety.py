@@ -25,8 +25,17 @@ def offset(e: float, n: float) -> tuple[float, float]:
     return lat, lon
 
 
-def simulate(p0: tuple[float, float], alt0: float, tgt: tuple[float, float], alt: float, radius: float,
-             end_angle: float, dwell: float, vel: tuple[float, float], lim: Limits) -> float:
+def simulate(
+    p0: tuple[float, float],
+    alt0: float,
+    tgt: tuple[float, float],
+    alt: float,
+    radius: float,
+    end_angle: float,
+    dwell: float,
+    vel: tuple[float, float],
+    lim: Limits,
+) -> float:
     """Seconds the whole flight takes, time-stepped (boat starts at the origin)."""
     t = abs(alt - alt0) / (lim.climb_mps if alt > alt0 else lim.descent_mps)
     t += math.hypot(tgt[0] - p0[0], tgt[1] - p0[1]) / lim.cruise_mps
@@ -52,14 +61,40 @@ coord = st.floats(-3000.0, 3000.0)
 
 
 @settings(max_examples=400, deadline=None, derandomize=True)
-@given(ue=coord, un=coord, te=coord, tn=coord, alt0=st.floats(2.0, 100.0), alt=st.floats(2.0, 120.0),
-       speed=st.floats(0.0, 8.0), heading=st.floats(0.0, 2 * math.pi), slack=st.floats(-5.0, 10.0),
-       reserve=st.floats(0.0, 300.0), cruise=st.floats(5.0, 15.0), orbit=st.booleans(),
-       radius=st.floats(0.0, 150.0), dwell=st.floats(0.0, 120.0), end_angle=st.floats(0.0, 2 * math.pi))
-def test_no_allowed_goto_violates_the_reserve(ue: float, un: float, te: float, tn: float, alt0: float, alt: float,
-                                              speed: float, heading: float, slack: float, reserve: float,
-                                              cruise: float, orbit: bool, radius: float, dwell: float,
-                                              end_angle: float) -> None:
+@given(
+    ue=coord,
+    un=coord,
+    te=coord,
+    tn=coord,
+    alt0=st.floats(2.0, 100.0),
+    alt=st.floats(2.0, 120.0),
+    speed=st.floats(0.0, 8.0),
+    heading=st.floats(0.0, 2 * math.pi),
+    slack=st.floats(-5.0, 10.0),
+    reserve=st.floats(0.0, 300.0),
+    cruise=st.floats(5.0, 15.0),
+    orbit=st.booleans(),
+    radius=st.floats(0.0, 150.0),
+    dwell=st.floats(0.0, 120.0),
+    end_angle=st.floats(0.0, 2 * math.pi),
+)
+def test_no_allowed_goto_violates_the_reserve(
+    ue: float,
+    un: float,
+    te: float,
+    tn: float,
+    alt0: float,
+    alt: float,
+    speed: float,
+    heading: float,
+    slack: float,
+    reserve: float,
+    cruise: float,
+    orbit: bool,
+    radius: float,
+    dwell: float,
+    end_angle: float,
+) -> None:
     lim = Limits(reserve_s=reserve, cruise_mps=cruise)
     vel = (speed * math.sin(heading), speed * math.cos(heading))
     boat = BoatState(LAT0, LON0, vel_east_mps=vel[0], vel_north_mps=vel[1])
@@ -82,10 +117,10 @@ def test_no_allowed_goto_violates_the_reserve(ue: float, un: float, te: float, t
 
 
 @settings(max_examples=200, deadline=None, derandomize=True)
-@given(te=coord, tn=coord, remaining=st.floats(0.0, 2400.0), extra=st.floats(0.0, 1000.0),
-       speed=st.floats(0.0, 8.0))
-def test_more_battery_never_turns_an_allowed_goto_into_a_refusal(te: float, tn: float, remaining: float,
-                                                                  extra: float, speed: float) -> None:
+@given(te=coord, tn=coord, remaining=st.floats(0.0, 2400.0), extra=st.floats(0.0, 1000.0), speed=st.floats(0.0, 8.0))
+def test_more_battery_never_turns_an_allowed_goto_into_a_refusal(
+    te: float, tn: float, remaining: float, extra: float, speed: float
+) -> None:
     boat = BoatState(LAT0, LON0, vel_north_mps=speed)
     target = Target(*offset(te, tn), alt_m=30.0)
     lo = safety.check("goto", target, UavState(LAT0, LON0, 30.0, 50.0, remaining, True, True), boat, Limits())

@@ -12,13 +12,18 @@ from rendezvous.sim.vehicle_link import Faults, VehicleLink
 
 
 @contextmanager
-def vehicle_thread(port: int, personality: str = "arducopter", time_scale: float = 1.0,
-                   faults: Faults | None = None, **config: object) -> Iterator[VehicleLink]:
+def vehicle_thread(
+    port: int, personality: str = "arducopter", time_scale: float = 1.0, faults: Faults | None = None, **config: object
+) -> Iterator[VehicleLink]:
     """Serve a SimVehicle on udpout:127.0.0.1:PORT from a thread; yields the link (post() to inject faults)."""
     cfg = VehicleConfig(personality=personality, **config)  # type: ignore[arg-type]
     wall0 = time.monotonic()
-    link = VehicleLink(SimVehicle(cfg), f"udpout:127.0.0.1:{port}", faults or Faults(),
-                       clock=lambda: (time.monotonic() - wall0) * time_scale)
+    link = VehicleLink(
+        SimVehicle(cfg),
+        f"udpout:127.0.0.1:{port}",
+        faults or Faults(),
+        clock=lambda: (time.monotonic() - wall0) * time_scale,
+    )
     stop = threading.Event()
     thread = threading.Thread(target=link.run, args=(stop,), daemon=True)
     thread.start()

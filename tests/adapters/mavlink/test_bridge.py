@@ -52,8 +52,14 @@ def test_takeoff_records_every_send_and_ack_and_telemetry_flows(tmp_path: Path) 
             assert result.ok and result.stage == "acked" and result.command_id == "c1"
             records = [r for r in sink.of(UavCommandRecord) if r.command_id == "c1"]
             assert [(r.params.get("step"), r.stage) for r in records] == [
-                ("mode GUIDED", "sent"), ("mode GUIDED", "acked"), ("arm", "sent"), ("arm", "acked"),
-                ("takeoff", "sent"), ("takeoff", "acked"), (None, "acked")]
+                ("mode GUIDED", "sent"),
+                ("mode GUIDED", "acked"),
+                ("arm", "sent"),
+                ("arm", "acked"),
+                ("takeoff", "sent"),
+                ("takeoff", "acked"),
+                (None, "acked"),
+            ]
             assert records[-1].params == {"alt_m": 4.0, "final": "yes"} and records[0].origin == "autonomy"
             assert wait(lambda: (bridge.state()["position"]["alt_m"] or 0) > 3.9, 5)
             state = bridge.state()

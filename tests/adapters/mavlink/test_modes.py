@@ -6,8 +6,15 @@ from pymavlink import mavutil
 
 from rendezvous.adapters.mavlink import modes
 
-PYMAVLINK_PX4_NAMES = {"AUTO.LOITER": "LOITER", "AUTO.MISSION": "MISSION", "AUTO.RTL": "RTL", "AUTO.LAND": "LAND",
-                       "AUTO.TAKEOFF": "TAKEOFF", "AUTO.RTGS": "RTGS", "AUTO.FOLLOW_TARGET": "FOLLOWME"}
+PYMAVLINK_PX4_NAMES = {
+    "AUTO.LOITER": "LOITER",
+    "AUTO.MISSION": "MISSION",
+    "AUTO.RTL": "RTL",
+    "AUTO.LAND": "LAND",
+    "AUTO.TAKEOFF": "TAKEOFF",
+    "AUTO.RTGS": "RTGS",
+    "AUTO.FOLLOW_TARGET": "FOLLOWME",
+}
 
 
 def test_arducopter_numbers_match_pymavlink() -> None:

@@ -18,8 +18,15 @@ def north_of(lat: float, lon: float, metres: float) -> tuple[float, float]:
 
 
 def uav(remaining: float | None = 600.0, airborne: bool = True, link_ok: bool = True, alt: float = 10.0) -> UavState:
-    return UavState(lat=BOAT.lat, lon=BOAT.lon, alt_m=alt, battery_pct=50.0, remaining_flight_s=remaining,
-                    link_ok=link_ok, airborne=airborne)
+    return UavState(
+        lat=BOAT.lat,
+        lon=BOAT.lon,
+        alt_m=alt,
+        battery_pct=50.0,
+        remaining_flight_s=remaining,
+        link_ok=link_ok,
+        airborne=airborne,
+    )
 
 
 def test_pursuit_time_matches_the_straight_chase_cases() -> None:
@@ -70,13 +77,18 @@ def test_operating_area_circle_and_polygon() -> None:
     wide_orbit = Target(inside.lat, inside.lon, 20.0, radius_m=150.0)
     assert not safety.check("orbit", wide_orbit, uav(3000.0), BOAT, limits).allowed
     d = math.degrees(1000.0 / safety.EARTH_R)
-    square = ((BOAT.lat - d, BOAT.lon - d), (BOAT.lat - d, BOAT.lon + d), (BOAT.lat + d, BOAT.lon + d),
-              (BOAT.lat + d, BOAT.lon - d))
+    square = (
+        (BOAT.lat - d, BOAT.lon - d),
+        (BOAT.lat - d, BOAT.lon + d),
+        (BOAT.lat + d, BOAT.lon + d),
+        (BOAT.lat + d, BOAT.lon - d),
+    )
     limits_poly = Limits(area=OperatingArea(polygon=square))
     assert safety.check("goto", inside, uav(3000.0), BOAT, limits_poly).allowed
     far = Target(*north_of(BOAT.lat, BOAT.lon, 1200.0), alt_m=20.0)
     assert safety.check("goto", far, uav(3000.0), BOAT, limits_poly).reason == (
-        "outside the operating area: target outside the operating polygon")
+        "outside the operating area: target outside the operating polygon"
+    )
     edge_orbit = Target(inside.lat, inside.lon, 20.0, radius_m=400.0)
     assert "edge" in safety.check("orbit", edge_orbit, uav(3000.0), BOAT, limits_poly).reason
 

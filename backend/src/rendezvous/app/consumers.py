@@ -16,9 +16,11 @@ from rendezvous.app.settings import core_params
 def build_consumers(settings: Any, seed: int = 0) -> list[Consumer]:
     from rendezvous.app.estimator_consumer import EstimatorConsumer
     from rendezvous.app.planner_consumer import PlannerConsumer
+    from rendezvous.core.dive_model import SurfacingOdds
 
     dive = core_params(settings, "dive_model")
-    estimator = EstimatorConsumer(core_params(settings, "estimator"), seed=seed)
+    # the estimator's silence-is-a-surfacing odds come from the same configured dive model as the planner's
+    estimator = EstimatorConsumer(core_params(settings, "estimator"), seed=seed, dive_model=SurfacingOdds(dive))
     planner_params = core_params(settings, "planner")
     reserve = max(planner_params.reserve_s, settings.safety.reserve_s)
     planner_params = dataclasses.replace(planner_params, reserve_s=reserve)

@@ -20,7 +20,6 @@ from typing import Any
 from rendezvous.app.pipeline_types import StoredEvent
 from rendezvous.contracts.events import OperatorAction
 
-
 AIRBORNE_WAIT_S = 30.0
 
 

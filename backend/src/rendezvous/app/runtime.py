@@ -27,6 +27,7 @@ from rendezvous.app.hub import Hub
 from rendezvous.app.live_view import LiveView
 from rendezvous.app.pipeline import Pipeline
 from rendezvous.app.pipeline_types import Consumer, StoredEvent
+from rendezvous.app.settings import core_params
 
 log = logging.getLogger(__name__)
 
@@ -72,6 +73,7 @@ class Runtime:
         auto = settings.autonomy
         self.view.modes = {"takeoff": auto.takeoff, "target": auto.target, "return": auto.return_}
         self.view.safety = settings.safety.model_dump(mode="json")
+        self.view.dive_params = core_params(settings, "dive_model")
         self.hub = Hub(self.view, self.health, hub_cfg.client_queue, hub_cfg.replay_buffer, self.clock.now)
         self.encounter = encounter or default_encounter(self.clock.now())
         self.store.ensure_encounter(self.encounter, encounter_kind, encounter_source)

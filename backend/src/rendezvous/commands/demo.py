@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import signal
 import socket
 import subprocess
 import sys
@@ -106,8 +107,20 @@ def start_sim_vehicle(
         "--time-scale",
         f"{time_scale:g}",
     ]
-    proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT)
+    proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, preexec_fn=_die_with_parent)
     return proc, f"udpin:127.0.0.1:{port}"
+
+
+def _die_with_parent() -> None:
+    """In the vehicle's process before exec: Linux sends it SIGTERM when the demo dies, however it dies (the
+    `finally` below does not run on SIGKILL), so no simulated vehicle outlives its demo. No-op elsewhere."""
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
 
 
 def prepare(settings: Any) -> tuple[str, float, tuple[float, float] | None]:

@@ -110,15 +110,21 @@ def _read_stdin(link: VehicleLink) -> None:
 
 def run(args: argparse.Namespace) -> int:
     _validate(args)
-    config = VehicleConfig(personality=args.personality, home_lat=args.home_lat, home_lon=args.home_lon,
-                           home_alt_amsl=args.home_alt_m, max_speed_mps=args.max_speed_mps,
-                           flight_time_min=args.flight_time_min, rtl_alt_m=args.rtl_alt_m,
-                           battery_swap_s=args.battery_swap_s, refuse=frozenset(args.refuse))
+    config = VehicleConfig(
+        personality=args.personality,
+        home_lat=args.home_lat,
+        home_lon=args.home_lon,
+        home_alt_amsl=args.home_alt_m,
+        max_speed_mps=args.max_speed_mps,
+        flight_time_min=args.flight_time_min,
+        rtl_alt_m=args.rtl_alt_m,
+        battery_swap_s=args.battery_swap_s,
+        refuse=frozenset(args.refuse),
+    )
     faults = Faults(drop_rate=args.drop_rate, delay_s=args.delay_ms / 1000.0, rng=np.random.default_rng(args.seed))
     wall0, scale = time.monotonic(), args.time_scale
     try:
-        link = VehicleLink(SimVehicle(config), args.connect, faults,
-                           clock=lambda: (time.monotonic() - wall0) * scale)
+        link = VehicleLink(SimVehicle(config), args.connect, faults, clock=lambda: (time.monotonic() - wall0) * scale)
     except OSError as err:
         raise InputError(f"cannot open {args.connect}: {err.strerror or err}") from err
     if args.cut_link_at is not None:

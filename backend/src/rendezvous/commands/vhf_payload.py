@@ -41,9 +41,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add("--server", default="127.0.0.1:5011", metavar="HOST:PORT", help="where datagrams go (default 127.0.0.1:5011)")
     add("--replay", type=Path, metavar="EXPERIMENT_DIR", help="replay a recorded experiment folder instead of SDR")
     add("--speed", type=float, default=1.0, help="replay pace (1 = real time, 0 = as fast as possible)")
-    add("--keep-times", action="store_true",
+    add(
+        "--keep-times",
+        action="store_true",
         help="replay: keep the recording's timestamps (default: shift them so the replay starts now, as a live "
-             "server expects)")
+        "server expects)",
+    )
     add("--source", default=None, help="source name in the datagrams (default vhf-uav / vhf-mast)")
     add("--freq-mhz", type=float, default=148.7, help="tag frequency (default 148.7)")
     add("--baseline-m", type=float, default=1.10, help="antenna separation (default 1.10)")

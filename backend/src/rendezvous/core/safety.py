@@ -100,8 +100,9 @@ def to_enu(lat: float, lon: float, lat0: float, lon0: float) -> tuple[float, flo
     return east, north
 
 
-def pursuit_time_s(pursuer: tuple[float, float], boat: tuple[float, float], boat_vel: tuple[float, float],
-                   speed_mps: float) -> float:
+def pursuit_time_s(
+    pursuer: tuple[float, float], boat: tuple[float, float], boat_vel: tuple[float, float], speed_mps: float
+) -> float:
     """Time for a pure-pursuit chaser at speed_mps to reach a boat moving at constant velocity (inf if never).
 
     Classic result: T = r0 (s + u cos a) / (s^2 - u^2), a the angle between the boat's velocity and the
@@ -198,8 +199,12 @@ def _check_takeoff(target: Target, uav: UavState, limits: Limits) -> Verdict:
         return Verdict(False, "battery state unknown")
     needed = limits.reserve_s + limits.min_flight_s + alt / limits.climb_mps + alt / limits.descent_mps
     if needed > available:
-        return Verdict(False, f"battery too low for a minimal flight: {available:.0f} s left, {needed:.0f} s needed",
-                       needed, available)
+        return Verdict(
+            False,
+            f"battery too low for a minimal flight: {available:.0f} s left, {needed:.0f} s needed",
+            needed,
+            available,
+        )
     return Verdict(True, "ok", needed, available)
 
 
@@ -235,6 +240,11 @@ def check(kind: str, target: Target | None, uav: UavState, boat: BoatState | Non
     if not math.isfinite(needed):
         return Verdict(False, "the boat outruns the UAV: it could not get back", needed, available)
     if needed > available:
-        return Verdict(False, f"would eat into the battery reserve: {needed:.0f} s needed "
-                              f"(incl. {limits.reserve_s:.0f} s reserve), {available:.0f} s left", needed, available)
+        return Verdict(
+            False,
+            f"would eat into the battery reserve: {needed:.0f} s needed "
+            f"(incl. {limits.reserve_s:.0f} s reserve), {available:.0f} s left",
+            needed,
+            available,
+        )
     return Verdict(True, "ok", needed, available)

@@ -68,10 +68,19 @@ def _num(params: Mapping[str, Any], key: str, lo: float, hi: float, default: flo
 class MavlinkBridge:
     """Runs a `GroundStation` for the server (see module docstring)."""
 
-    def __init__(self, url: str, emit: Callable[[BaseModel], None], *, forward: Sequence[str] = (),
-                 tlog_path: str | Path | None = None, telemetry_hz: float = 2.0,
-                 on_pilot_override: Callable[[dict[str, Any]], None] | None = None,
-                 clock: Callable[[], float] = time.time, source: str = "mavlink", **client_options: Any) -> None:
+    def __init__(
+        self,
+        url: str,
+        emit: Callable[[BaseModel], None],
+        *,
+        forward: Sequence[str] = (),
+        tlog_path: str | Path | None = None,
+        telemetry_hz: float = 2.0,
+        on_pilot_override: Callable[[dict[str, Any]], None] | None = None,
+        clock: Callable[[], float] = time.time,
+        source: str = "mavlink",
+        **client_options: Any,
+    ) -> None:
         self.url, self.emit, self.clock, self.source = url, emit, clock, source
         self.telemetry_hz = telemetry_hz
         self.on_pilot_override = on_pilot_override
@@ -97,8 +106,14 @@ class MavlinkBridge:
 
     # ------------------------------------------------------------ commands
 
-    def execute(self, kind: str, params: Mapping[str, Any] | None = None, *, origin: str = "operator",
-                command_id: str | None = None) -> CommandResult:
+    def execute(
+        self,
+        kind: str,
+        params: Mapping[str, Any] | None = None,
+        *,
+        origin: str = "operator",
+        command_id: str | None = None,
+    ) -> CommandResult:
         """Run one flight command to its outcome (blocking, thread-safe: commands run one at a time).
 
         kinds and params (altitudes metres above home unless said otherwise, speeds m/s):
@@ -145,17 +160,34 @@ class MavlinkBridge:
         clockwise = p.get("clockwise", True) not in (False, 0, "false", "False", "0", "ccw")
         return lambda cb: gs.orbit(lat, lon, alt, radius, speed_o, clockwise, cb)
 
-    def _record(self, cid: str, kind: str, origin: str, stage: str, reason: str | None, params: dict[str, Any],
-                ev: StepEvent | None, final: bool) -> None:
+    def _record(
+        self,
+        cid: str,
+        kind: str,
+        origin: str,
+        stage: str,
+        reason: str | None,
+        params: dict[str, Any],
+        ev: StepEvent | None,
+        final: bool,
+    ) -> None:
         if kind not in RECORDED_KINDS:
             return
         if ev is not None:
             stage_params = {**params, "step": ev.step, "mav_cmd": float(ev.command), "attempt": float(ev.attempt)}
         else:
             stage_params = {**params, "final": "yes"}
-        self.emit(UavCommandRecord(t=self.clock(), command_id=cid, kind=kind, origin=origin,  # type: ignore[arg-type]
-                                   stage=stage, reason=reason[:500] if reason else None,  # type: ignore[arg-type]
-                                   params=stage_params))
+        self.emit(
+            UavCommandRecord(
+                t=self.clock(),
+                command_id=cid,
+                kind=kind,  # type: ignore[arg-type]
+                origin=origin,  # type: ignore[arg-type]
+                stage=stage,  # type: ignore[arg-type]
+                reason=reason[:500] if reason else None,
+                params=stage_params,
+            )
+        )
 
     # ------------------------------------------------------------ state
 
@@ -174,8 +206,15 @@ class MavlinkBridge:
             "armed": v.armed,
             "landed": v.landed,
             "airborne": v.airborne,
-            "position": {"lat": v.lat, "lon": v.lon, "alt_m": v.alt_m, "alt_frame": "relative_home",
-                         "alt_amsl_m": v.alt_amsl, "heading_deg": v.heading_deg, "groundspeed_mps": v.groundspeed_mps},
+            "position": {
+                "lat": v.lat,
+                "lon": v.lon,
+                "alt_m": v.alt_m,
+                "alt_frame": "relative_home",
+                "alt_amsl_m": v.alt_amsl,
+                "heading_deg": v.heading_deg,
+                "groundspeed_mps": v.groundspeed_mps,
+            },
             "home": {"lat": v.home_lat, "lon": v.home_lon, "alt_amsl_m": v.home_alt_amsl},
             "battery": {"pct": v.battery_pct, "voltage_v": v.battery_v},
             "remaining_flight_s": v.remaining_flight_s,
@@ -229,8 +268,9 @@ class MavlinkBridge:
     def telemetry(self) -> UavTelemetry:
         """The current state as a UavTelemetry event."""
         v = self.gs.snapshot()
-        return UavTelemetry(t=self.clock(), source=self.source, link="ok" if self.gs.link == "ok" else "lost",
-                            **telemetry_fields(v))
+        return UavTelemetry(
+            t=self.clock(), source=self.source, link="ok" if self.gs.link == "ok" else "lost", **telemetry_fields(v)
+        )
 
     def _emit_telemetry(self, force: bool) -> None:
         v = self.gs.snapshot()

@@ -33,10 +33,21 @@ DEFAULT_RATES_HZ = {33: 5.0, 1: 1.0, 147: 1.0, 245: 1.0, 242: 0.5}
 class GroundStation(CommandProtocol):
     """Ground-station side of one MAVLink link (see module docstring)."""
 
-    def __init__(self, url: str, *, sysid: int = GCS_SYSID, compid: int = GCS_COMPID, target_system: int = 1,
-                 target_component: int = 1, heartbeat_timeout_s: float = 2.0, ack_timeout_s: float = 1.0,
-                 retries: int = 4, reopen_after_s: float = 3.0, clock: Callable[[], float] = time.time,
-                 rates_hz: dict[int, float] | None = None) -> None:
+    def __init__(
+        self,
+        url: str,
+        *,
+        sysid: int = GCS_SYSID,
+        compid: int = GCS_COMPID,
+        target_system: int = 1,
+        target_component: int = 1,
+        heartbeat_timeout_s: float = 2.0,
+        ack_timeout_s: float = 1.0,
+        retries: int = 4,
+        reopen_after_s: float = 3.0,
+        clock: Callable[[], float] = time.time,
+        rates_hz: dict[int, float] | None = None,
+    ) -> None:
         self.url = url
         self.sysid, self.compid = sysid, compid
         self.target_system, self.target_component = target_system, target_component
@@ -146,7 +157,9 @@ class GroundStation(CommandProtocol):
         mtype, now = msg.get_type(), self.clock()
         if mtype == "COMMAND_ACK":
             if getattr(msg, "target_system", 0) in (0, self.sysid) and getattr(msg, "target_component", 0) in (
-                    0, self.compid):
+                0,
+                self.compid,
+            ):
                 q = self._acks.get(int(msg.command))
                 if q is not None:
                     q.put(msg)
@@ -251,8 +264,9 @@ class GroundStation(CommandProtocol):
     def request_rates(self) -> None:
         """SET_MESSAGE_INTERVAL for every stream we want, then ask for HOME_POSITION once."""
         for msg_id, hz in self.rates_hz.items():
-            self.command(CMD_SET_MESSAGE_INTERVAL, (float(msg_id), 1e6 / hz if hz > 0 else -1.0),
-                         step=f"interval {msg_id}")
+            self.command(
+                CMD_SET_MESSAGE_INTERVAL, (float(msg_id), 1e6 / hz if hz > 0 else -1.0), step=f"interval {msg_id}"
+            )
         self.command(CMD_REQUEST_MESSAGE, (242.0,), step="request HOME_POSITION")
 
     # ------------------------------------------------------------ flight commands
@@ -260,12 +274,21 @@ class GroundStation(CommandProtocol):
     def takeoff(self, alt_m: float, on_step: StepCallback | None = None) -> AckResult:
         return client_flight.takeoff(self, alt_m, on_step)
 
-    def goto(self, lat: float, lon: float, alt_m: float, speed_mps: float | None = None,
-             on_step: StepCallback | None = None) -> AckResult:
+    def goto(
+        self, lat: float, lon: float, alt_m: float, speed_mps: float | None = None, on_step: StepCallback | None = None
+    ) -> AckResult:
         return client_flight.goto(self, lat, lon, alt_m, speed_mps, on_step)
 
-    def orbit(self, lat: float, lon: float, alt_m: float, radius_m: float = 30.0, speed_mps: float = 3.0,
-              clockwise: bool = True, on_step: StepCallback | None = None) -> AckResult:
+    def orbit(
+        self,
+        lat: float,
+        lon: float,
+        alt_m: float,
+        radius_m: float = 30.0,
+        speed_mps: float = 3.0,
+        clockwise: bool = True,
+        on_step: StepCallback | None = None,
+    ) -> AckResult:
         return client_flight.orbit(self, lat, lon, alt_m, radius_m, speed_mps, clockwise, on_step)
 
     def rtl(self, on_step: StepCallback | None = None) -> AckResult:
@@ -277,6 +300,7 @@ class GroundStation(CommandProtocol):
     def stop(self, on_step: StepCallback | None = None) -> AckResult:
         return client_flight.stop(self, on_step)
 
-    def set_home(self, lat: float, lon: float, alt_amsl: float | None = None,
-                 on_step: StepCallback | None = None) -> AckResult:
+    def set_home(
+        self, lat: float, lon: float, alt_amsl: float | None = None, on_step: StepCallback | None = None
+    ) -> AckResult:
         return client_flight.set_home(self, lat, lon, alt_amsl, on_step)

@@ -91,21 +91,36 @@ def takeoff(gs: GroundStation, alt_m: float, on_step: StepCallback | None) -> Ac
     return _chain(done, last)
 
 
-def _reposition(gs: GroundStation, view: VehicleView, lat: float, lon: float, alt_m: float,
-                speed_mps: float | None, on_step: StepCallback | None, step: str) -> AckResult:
+def _reposition(
+    gs: GroundStation,
+    view: VehicleView,
+    lat: float,
+    lon: float,
+    alt_m: float,
+    speed_mps: float | None,
+    on_step: StepCallback | None,
+    step: str,
+) -> AckResult:
     speed = speed_mps if speed_mps and speed_mps > 0 else -1.0
     if view.autopilot == "ardupilot":
-        return gs.command(CMD_DO_REPOSITION, (speed, 0, 0, math.nan, lat, lon, alt_m),
-                          frame=FRAME_GLOBAL_RELATIVE_ALT_INT, step=step, on_step=on_step)
+        return gs.command(
+            CMD_DO_REPOSITION,
+            (speed, 0, 0, math.nan, lat, lon, alt_m),
+            frame=FRAME_GLOBAL_RELATIVE_ALT_INT,
+            step=step,
+            on_step=on_step,
+        )
     amsl = _amsl(view, alt_m)
     if amsl is None:
         return _fail(f"{step}: home altitude unknown")
-    return gs.command(CMD_DO_REPOSITION, (speed, 1, 0, math.nan, lat, lon, amsl), frame=FRAME_GLOBAL_INT,
-                      step=step, on_step=on_step)
+    return gs.command(
+        CMD_DO_REPOSITION, (speed, 1, 0, math.nan, lat, lon, amsl), frame=FRAME_GLOBAL_INT, step=step, on_step=on_step
+    )
 
 
-def goto(gs: GroundStation, lat: float, lon: float, alt_m: float, speed_mps: float | None,
-         on_step: StepCallback | None) -> AckResult:
+def goto(
+    gs: GroundStation, lat: float, lon: float, alt_m: float, speed_mps: float | None, on_step: StepCallback | None
+) -> AckResult:
     """Fly to (lat, lon) at alt_m above home and hold there."""
     view, why = _ready(gs)
     if why:
@@ -123,8 +138,16 @@ def goto(gs: GroundStation, lat: float, lon: float, alt_m: float, speed_mps: flo
     return _chain(done, _reposition(gs, view, lat, lon, alt_m, speed_mps, on_step, "reposition"))
 
 
-def orbit(gs: GroundStation, lat: float, lon: float, alt_m: float, radius_m: float, speed_mps: float,
-          clockwise: bool, on_step: StepCallback | None) -> AckResult:
+def orbit(
+    gs: GroundStation,
+    lat: float,
+    lon: float,
+    alt_m: float,
+    radius_m: float,
+    speed_mps: float,
+    clockwise: bool,
+    on_step: StepCallback | None,
+) -> AckResult:
     """Circle (lat, lon) at radius_m, alt_m above home, speed_mps along the circle."""
     view, why = _ready(gs)
     if why:
@@ -135,11 +158,19 @@ def orbit(gs: GroundStation, lat: float, lon: float, alt_m: float, radius_m: flo
         if amsl is None:
             return _fail("orbit: home altitude unknown")
         radius = abs(radius_m) if clockwise else -abs(radius_m)
-        return gs.command(CMD_DO_ORBIT, (radius, abs(speed_mps), 0, 0, lat, lon, amsl), frame=FRAME_GLOBAL_INT,
-                          step="orbit", on_step=on_step)
+        return gs.command(
+            CMD_DO_ORBIT,
+            (radius, abs(speed_mps), 0, 0, lat, lon, amsl),
+            frame=FRAME_GLOBAL_INT,
+            step="orbit",
+            on_step=on_step,
+        )
     rate = math.degrees(abs(speed_mps) / max(abs(radius_m), 1.0)) * (1 if clockwise else -1)
-    for name, value in (("CIRCLE_RADIUS", abs(radius_m) * 100.0), ("CIRCLE_RATE", max(-90.0, min(90.0, rate))),
-                        ("CIRCLE_OPTIONS", 4.0)):
+    for name, value in (
+        ("CIRCLE_RADIUS", abs(radius_m) * 100.0),
+        ("CIRCLE_RATE", max(-90.0, min(90.0, rate))),
+        ("CIRCLE_OPTIONS", 4.0),
+    ):
         if not gs.set_param(name, value):
             return _fail(f"orbit: parameter {name} not confirmed by the vehicle")
     r = goto(gs, lat, lon, alt_m, None, on_step)
@@ -189,8 +220,13 @@ def land(gs: GroundStation, on_step: StepCallback | None) -> AckResult:
         _expect(gs, "LAND")
         return gs.set_mode("LAND", on_step)
     _expect(gs, "AUTO.LAND")
-    return gs.command(CMD_NAV_LAND, (0, 0, 0, math.nan, math.nan, math.nan, math.nan), step="land",
-                      done=lambda v: v.mode == "AUTO.LAND", on_step=on_step)
+    return gs.command(
+        CMD_NAV_LAND,
+        (0, 0, 0, math.nan, math.nan, math.nan, math.nan),
+        step="land",
+        done=lambda v: v.mode == "AUTO.LAND",
+        on_step=on_step,
+    )
 
 
 def stop(gs: GroundStation, on_step: StepCallback | None) -> AckResult:
@@ -203,12 +239,18 @@ def stop(gs: GroundStation, on_step: StepCallback | None) -> AckResult:
     return gs.set_mode(name, on_step)
 
 
-def set_home(gs: GroundStation, lat: float, lon: float, alt_amsl: float | None,
-             on_step: StepCallback | None) -> AckResult:
+def set_home(
+    gs: GroundStation, lat: float, lon: float, alt_amsl: float | None, on_step: StepCallback | None
+) -> AckResult:
     """Move home to (lat, lon, alt_amsl): the boat's latest fix. Altitude defaults to the current home's."""
     view, why = _ready(gs)
     if why:
         return _fail(f"set_home: {why}")
     alt = alt_amsl if alt_amsl is not None else view.home_alt()
-    return gs.command(CMD_DO_SET_HOME, (0, 0, 0, math.nan, lat, lon, alt if alt is not None else math.nan),
-                      frame=FRAME_GLOBAL_INT, step="set_home", on_step=on_step)
+    return gs.command(
+        CMD_DO_SET_HOME,
+        (0, 0, 0, math.nan, lat, lon, alt if alt is not None else math.nan),
+        frame=FRAME_GLOBAL_INT,
+        step="set_home",
+        on_step=on_step,
+    )

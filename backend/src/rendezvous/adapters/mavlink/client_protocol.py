@@ -15,8 +15,15 @@ from typing import Any, Literal
 
 from rendezvous.adapters.mavlink.client_state import VehicleView
 
-MAV_RESULT = {0: "ACCEPTED", 1: "TEMPORARILY_REJECTED", 2: "DENIED", 3: "UNSUPPORTED", 4: "FAILED",
-              5: "IN_PROGRESS", 6: "CANCELLED"}
+MAV_RESULT = {
+    0: "ACCEPTED",
+    1: "TEMPORARILY_REJECTED",
+    2: "DENIED",
+    3: "UNSUPPORTED",
+    4: "FAILED",
+    5: "IN_PROGRESS",
+    6: "CANCELLED",
+}
 Stage = Literal["sent", "acked", "denied", "timeout", "failed"]
 
 
@@ -69,8 +76,16 @@ class CommandProtocol:
             texts = [text for (t, sev, text) in self.view.statustexts if t >= t0 and sev <= 5]
         return "; ".join(texts[-2:]) if texts else None
 
-    def command(self, command: int, params: tuple[float, ...], *, frame: int | None = None, step: str = "",
-                done: Callable[[VehicleView], bool] | None = None, on_step: StepCallback | None = None) -> AckResult:
+    def command(
+        self,
+        command: int,
+        params: tuple[float, ...],
+        *,
+        frame: int | None = None,
+        step: str = "",
+        done: Callable[[VehicleView], bool] | None = None,
+        on_step: StepCallback | None = None,
+    ) -> AckResult:
         """Send COMMAND_LONG (frame None) or COMMAND_INT (frame given; params 5/6 in degrees) and wait for the ACK.
 
         Retries `retries` times on silence; a refusal is not retried. `done(view)` says the effect is already
@@ -93,28 +108,47 @@ class CommandProtocol:
             finally:
                 self._acks.pop(command, None)
 
-    def _attempts(self, command: int, p: list[float], frame: int | None, name: str,
-                  done: Callable[[VehicleView], bool] | None, q: queue.Queue[Any],
-                  note: Callable[[StepEvent], None], events: list[StepEvent]) -> AckResult:
+    def _attempts(
+        self,
+        command: int,
+        p: list[float],
+        frame: int | None,
+        name: str,
+        done: Callable[[VehicleView], bool] | None,
+        q: queue.Queue[Any],
+        note: Callable[[StepEvent], None],
+        events: list[StepEvent],
+    ) -> AckResult:
         t_first = self.clock()
         for attempt in range(1, self.retries + 2):
             if self._stop.is_set():
-                return self._finish(note, events, name, command, False, "failed", attempt - 1, None,
-                                    f"{name}: ground station closed")
+                return self._finish(
+                    note, events, name, command, False, "failed", attempt - 1, None, f"{name}: ground station closed"
+                )
             self._send_command(command, p, frame, attempt - 1)
             note(StepEvent(name, command, "sent", attempt))
             ack = self._wait_ack(q)
             if ack is None:
                 if done is not None and self._holds(done):
-                    return self._finish(note, events, name, command, True, "acked", attempt, None,
-                                        "ACK lost; vehicle state confirms it")
+                    return self._finish(
+                        note, events, name, command, True, "acked", attempt, None, "ACK lost; vehicle state confirms it"
+                    )
                 continue
             result = int(ack.result)
             if result == 0:
                 return self._finish(note, events, name, command, True, "acked", attempt, 0, None)
             if attempt > 1 and done is not None and self._holds(done):
-                return self._finish(note, events, name, command, True, "acked", attempt, result,
-                                    "first ACK lost; vehicle state confirms it")
+                return self._finish(
+                    note,
+                    events,
+                    name,
+                    command,
+                    True,
+                    "acked",
+                    attempt,
+                    result,
+                    "first ACK lost; vehicle state confirms it",
+                )
             if ack is not None and self._statustext_since(t_first) is None:
                 time.sleep(0.3)  # a refusal's STATUSTEXT may trail its ACK
             text = self._statustext_since(t_first)
@@ -125,8 +159,18 @@ class CommandProtocol:
         reason = f"{name}: no COMMAND_ACK after {self.retries + 1} attempts" + (f" ({text})" if text else "")
         return self._finish(note, events, name, command, False, "timeout", self.retries + 1, None, reason)
 
-    def _finish(self, note: Callable[[StepEvent], None], events: list[StepEvent], name: str, command: int, ok: bool,
-                stage: Stage, attempts: int, result: int | None, reason: str | None) -> AckResult:
+    def _finish(
+        self,
+        note: Callable[[StepEvent], None],
+        events: list[StepEvent],
+        name: str,
+        command: int,
+        ok: bool,
+        stage: Stage,
+        attempts: int,
+        result: int | None,
+        reason: str | None,
+    ) -> AckResult:
         note(StepEvent(name, command, stage, attempts, reason))
         return AckResult(ok, stage, reason, attempts, result, tuple(events))
 
@@ -158,8 +202,11 @@ class CommandProtocol:
         def deg(v: float) -> int:
             return 2**31 - 1 if math.isnan(v) else round(v * 1e7)
 
-        self.send(lambda mav: mav.command_int_send(ts, tc, frame, command, 0, 0, p[0], p[1], p[2], p[3],
-                                                   deg(p[4]), deg(p[5]), p[6]))
+        self.send(
+            lambda mav: mav.command_int_send(
+                ts, tc, frame, command, 0, 0, p[0], p[1], p[2], p[3], deg(p[4]), deg(p[5]), p[6]
+            )
+        )
 
     def set_param(self, name: str, value: float, timeout_s: float | None = None) -> bool:
         """PARAM_SET with retries until the vehicle echoes PARAM_VALUE; False if it never does."""
@@ -167,8 +214,11 @@ class CommandProtocol:
         self._params[name] = q
         try:
             for _ in range(self.retries + 1):
-                self.send(lambda mav: mav.param_set_send(self.target_system, self.target_component, name.encode(),
-                                                         float(value), 9))
+                self.send(
+                    lambda mav: mav.param_set_send(
+                        self.target_system, self.target_component, name.encode(), float(value), 9
+                    )
+                )
                 try:
                     got = q.get(timeout=timeout_s or self.ack_timeout_s)
                 except queue.Empty:

@@ -46,8 +46,9 @@ class VehicleView:
 
     @property
     def airborne(self) -> bool:
-        return self.landed in ("in_air", "taking_off", "landing") or (self.alt_m is not None and self.alt_m > 1.0
-                                                                      and bool(self.armed))
+        return self.landed in ("in_air", "taking_off", "landing") or (
+            self.alt_m is not None and self.alt_m > 1.0 and bool(self.armed)
+        )
 
     def home_alt(self) -> float | None:
         """Home altitude AMSL: HOME_POSITION, else derived from GLOBAL_POSITION_INT (alt - relative_alt)."""

@@ -42,8 +42,9 @@ def open_link(url: str, sysid: int, compid: int) -> Any:
     if not url.startswith(URL_PREFIXES) and "," in url:
         device, baud_text = url.split(",", 1)
         baud = int(baud_text)
-    conn = mavutil.mavlink_connection(device, baud=baud, source_system=sysid, source_component=compid,
-                                      autoreconnect=True)
+    conn = mavutil.mavlink_connection(
+        device, baud=baud, source_system=sysid, source_component=compid, autoreconnect=True
+    )
     conn.mav = mavlink2.MAVLink(conn, srcSystem=sysid, srcComponent=compid)
     conn.mav.robust_parsing = True
     conn.WIRE_PROTOCOL_VERSION = "2.0"
