@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import asyncio
+import concurrent.futures
 import json
 import math
 
@@ -98,7 +99,9 @@ def test_live_view_and_hub_publish_dive_clocks_with_belief_snapshots() -> None:
         assert snap["dive_clocks"][0]["elapsed_s"] == 610.0
         assert "dive_clocks" not in snap["event"]["payload"]  # the logged payload is untouched
 
-    asyncio.run(go())
+    # its own thread: the browser tests (sync Playwright) leave an event loop running in this one
+    with concurrent.futures.ThreadPoolExecutor(1) as pool:
+        pool.submit(asyncio.run, go()).result(timeout=60)
 
 
 def test_live_view_computes_clocks_lazily_with_its_params() -> None:
