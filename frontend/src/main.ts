@@ -21,6 +21,11 @@ class App {
   private token: string | null = null;
   private readonly shell = h("main", { class: "console", "data-testid": "console", hidden: true });
   private readonly replayRoot = h("div", { class: "replay-root", hidden: true });
+  /** Over the replay: the live STOP/RETURN, autonomy banners and a count of pending live approvals. */
+  private readonly liveStrip = h("div", { class: "replay-live", "data-testid": "replay-live" });
+  private readonly livePending = h("button", { type: "button", class: "btn replay-live-pending",
+    "data-testid": "replay-live-pending", hidden: true });
+  private stopPending: (() => void) | null = null;
   private readonly login = new LoginView((r) => this.enter(r));
 
   constructor(root: HTMLElement) {
@@ -101,14 +106,44 @@ class App {
           onAuthLost: (m) => this.logout(m) });
         this.replay.start();
       }
+      this.lendLiveControls();
       requestAnimationFrame(() => this.replay?.invalidate());
       return;
     }
+    this.returnLiveControls();
     this.closeReplay();
     this.replayRoot.hidden = true;
     this.shell.hidden = false;
     document.body.dataset.view = "console";
     this.parts?.map.map.invalidateSize();
+  }
+
+  /** STOP/RETURN and the autonomy banner stay on screen during a replay, with the live pending approvals. */
+  private lendLiveControls(): void {
+    const session = this.session;
+    if (session === null) return;
+    this.liveStrip.replaceChildren(...session.uav.alwaysOnScreen(), this.livePending);
+    // over the maps' bottom-left corner, where the live console keeps STOP/RETURN
+    const host = this.replayRoot.querySelector(".replay-maps") ?? this.replayRoot;
+    if (this.liveStrip.parentElement !== host) host.append(this.liveStrip);
+    this.livePending.onclick = () => { location.hash = ""; };
+    const show = () => {
+      const n = session.store.get().proposals.length;
+      this.livePending.hidden = n === 0;
+      this.livePending.textContent = `${n} live approval${n === 1 ? "" : "s"} pending · back to live`;
+      this.livePending.dataset.count = String(n);
+    };
+    this.stopPending?.();
+    this.stopPending = session.store.subscribe(show);
+    show();
+  }
+
+  private returnLiveControls(): void {
+    this.stopPending?.();
+    this.stopPending = null;
+    const session = this.session;
+    if (session !== null && this.parts !== null) this.parts.stage.append(...session.uav.alwaysOnScreen());
+    this.liveStrip.replaceChildren();
   }
 
   private closeReplay(): void {
@@ -117,6 +152,7 @@ class App {
   }
 
   logout(message: string | null): void {
+    this.returnLiveControls();
     this.closeReplay();
     this.replayRoot.hidden = true;
     this.token = null;

@@ -207,3 +207,30 @@ def test_whatif_side_by_side_differs_when_a_setting_changes(
     page.screenshot(path=str(output_dir / "whatif-side-by-side.png"))
     assert page.evaluate("document.body.dataset.view") == "replay"
     assert_stayed_local(guard)
+
+
+def test_stop_and_return_stay_on_screen_during_a_replay(
+    guarded: tuple[Any, PageGuard], demo_server: Server, output_dir: Path
+) -> None:
+    """An operator looking back at the encounter keeps the live STOP/RETURN (issue 7: always on screen) and sees
+    how many live approvals wait; leaving the replay puts them back on the live map."""
+    page, guard = guarded
+    login(page, demo_server, demo_server.operator_token)
+    page.wait_for_selector("[data-testid=connection-indicator][data-state=connected]", timeout=20_000)
+    page.get_by_test_id("uav-stop").wait_for(state="visible", timeout=60_000)
+    open_replay(page)
+    for testid in ("uav-stop", "uav-rtl"):
+        button = page.get_by_test_id(testid)
+        assert button.is_visible(), f"{testid} is on screen in the replay"
+        box = button.bounding_box()
+        vw, vh = page.viewport_size["width"], page.viewport_size["height"]
+        assert box is not None and box["x"] >= 0 and box["y"] >= 0 and box["x"] + box["width"] <= vw
+        assert box["y"] + box["height"] <= vh and box["width"] >= 44 and box["height"] >= 44
+    assert page.get_by_test_id("replay-live").locator("[data-testid=uav-stop]").count() == 1
+    page.screenshot(path=str(output_dir / "replay-live-controls.png"))
+    page.get_by_test_id("replay-live-pending").wait_for(state="attached")
+    page.evaluate("location.hash = ''")
+    page.wait_for_function("document.body.dataset.view === 'console'")
+    assert page.locator(".stage [data-testid=uav-stop]").count() == 1, "STOP is back on the live map"
+    assert page.get_by_test_id("uav-stop").is_visible()
+    assert_stayed_local(guard)

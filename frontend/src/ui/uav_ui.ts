@@ -46,6 +46,12 @@ export class UavUi {
     document.body.dataset.canCommand = String(this.control.canCommand);
   }
 
+  /** The overlays that must stay on screen whatever view is shown (STOP/RETURN for commanding roles, the
+   * autonomy banners), so a replay can lend them a place; `stage` takes them back. */
+  alwaysOnScreen(): HTMLElement[] {
+    return this.control.canCommand ? [this.banners.el, this.safe.el] : [this.banners.el];
+  }
+
   update(state: ConsoleState, now: number | null, nowMs: number): void {
     this.control.tick(state);
     this.uav.update(state, nowMs);
