@@ -1,9 +1,9 @@
 """Dive clocks for the console: per belief, time since its last fluke-up or loss of clicks, and the next surfacing
 window of the dive model (core/dive_model.py), conditioned on the belief's status and the time since it began.
 
-Same reading of a belief as the planner (app/planner_consumer.py `_groups`): `vocal` = diving, the dive began at
-`status_since_t` (or at the crew's `last_seen_diving` sighting when that was at most `LAST_SEEN_WINDOW_S` before);
-`silent` / `surfaced` = at the surface since the clicks stopped (min of `status_since_t` and `last_match_t`).
+Same reading of a belief as the planner (`core.dive_model.phase_start`): `vocal` = diving since its clicks began
+(or since the crew's `last_seen_diving` sighting just before); `silent` / `surfaced` = at the surface since the
+clicks stopped.
 Window times are absolute (the snapshot's time base: trace or UTC seconds), so the console can count down against the
 server clock between snapshots. Pure function of the snapshot; display only (`rendezvous track` never calls it).
 
@@ -18,7 +18,6 @@ from __future__ import annotations
 from functools import lru_cache
 from typing import Any
 
-from rendezvous.app.planner_consumer import LAST_SEEN_WINDOW_S
 from rendezvous.core import dive_model
 from rendezvous.core.dive_model import DiveParams
 
@@ -41,15 +40,9 @@ def dive_clock(
 ) -> dict[str, Any]:
     """The dive clock of one snapshot belief at snapshot time `t` (seconds)."""
     status = str(belief.get("status", "vocal"))
-    phase = dive_model.phase_of_status(status)
-    since_raw = belief.get("status_since_t")
-    since = float(since_raw) if since_raw is not None else t
-    basis = "clicks_began" if phase == "dive" else "clicks_stopped"
-    if phase == "dive":
-        if last_seen_t is not None and 0.0 <= since - last_seen_t <= LAST_SEEN_WINDOW_S:
-            since, basis = last_seen_t, "seen_diving"
-    elif belief.get("last_match_t") is not None:
-        since = min(since, float(belief["last_match_t"]))
+    phase, since, basis = dive_model.phase_start(
+        status, belief.get("status_since_t"), belief.get("last_match_t"), t, last_seen_t
+    )
     elapsed = max(t - since, 0.0)
     w = dive_model.next_surfacing_window(phase, elapsed, params, STEP_S)
     start = [_r(t + q) for q in w.start_q]

@@ -34,7 +34,6 @@ SWEPT_KEEP_S = 1800.0
 NEAR_LOITER_M = 60.0
 TARGET_MOVED_M = 100.0
 SAME_TARGET_M = 150.0
-LAST_SEEN_WINDOW_S = 900.0
 
 
 @dataclass
@@ -163,13 +162,9 @@ class PlannerConsumer:
                 cands.append(Candidate(e, n, float(c.get("weight", 1.0)), float(c.get("sd_m") or 0.0)))
             if not cands:
                 continue
-            phase = dive_model.phase_of_status(str(b.get("status", "vocal")))
-            since = float(b.get("status_since_t", t) if b.get("status_since_t") is not None else t)
-            if phase == "dive":
-                if self.last_seen_t is not None and 0.0 <= since - self.last_seen_t <= LAST_SEEN_WINDOW_S:
-                    since = self.last_seen_t  # the crew saw this dive begin
-            elif b.get("last_match_t") is not None:
-                since = min(since, float(b["last_match_t"]))
+            phase, since, _ = dive_model.phase_start(
+                str(b.get("status", "vocal")), b.get("status_since_t"), b.get("last_match_t"), t, self.last_seen_t
+            )
             out.append(Group(str(b.get("id", f"g{len(out)}")), phase, max(t - since, 0.0), tuple(cands)))
         return tuple(out)
 

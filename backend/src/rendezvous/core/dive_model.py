@@ -77,6 +77,28 @@ def phase_of_status(status: str) -> Phase:
     return "dive" if status == "vocal" else "surface"
 
 
+SEEN_DIVING_WINDOW_S = 900.0
+"""A dive whose clicks began at most this long (s) after the crew's "last seen diving" sighting began at it."""
+
+
+def phase_start(
+    status: str, status_since_t: float | None, last_match_t: float | None, t: float, last_seen_t: float | None
+) -> tuple[Phase, float, str]:
+    """(phase, start time s, basis) of a snapshot belief at time t: a vocal group's dive began when its clicks did,
+    or at the crew's sighting when that came at most `SEEN_DIVING_WINDOW_S` before; a silent one has been at the
+    surface since its clicks stopped (the earlier of its status change and its last match). Basis: "clicks_began",
+    "seen_diving" or "clicks_stopped"."""
+    phase = phase_of_status(status)
+    since = float(status_since_t) if status_since_t is not None else t
+    if phase == "dive":
+        if last_seen_t is not None and 0.0 <= since - last_seen_t <= SEEN_DIVING_WINDOW_S:
+            return phase, last_seen_t, "seen_diving"
+        return phase, since, "clicks_began"
+    if last_match_t is not None:
+        since = min(since, float(last_match_t))
+    return phase, since, "clicks_stopped"
+
+
 def _moments(phase: Phase, p: DiveParams) -> tuple[float, float, float]:
     """(mean, sd, floor) in seconds of the phase's duration."""
     if phase == "dive":

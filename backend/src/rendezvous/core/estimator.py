@@ -62,8 +62,6 @@ class Estimator:
         self._tags: dict[float, set[int]] = {}  # tag frequency (MHz) -> keys of the beliefs it was matched to
         self._published = 0
         self._next_advice_t: float | None = None
-        self._range_prior = params.range_prior_m
-        self._range_log_sd = params.range_prior_log_sd
 
     # ------------------------------------------------------------------ frame and geometry
     def _enu(self, lon: float, lat: float) -> np.ndarray:
@@ -76,11 +74,16 @@ class Estimator:
         e, n, h = self.track.pose(np.array([t]))
         return np.array([e[0], n[0]]), float(h[0])
 
-    def _motion(self, range_median: float) -> bf.Motion:
+    def _motion(self) -> bf.Motion:
         """A group first heard on the array: the crew follows it (motion relative to the boat, station keeping)."""
         p = self.p
         return bf.Motion(
-            p.relative_speed_sd_mps, p.relative_tau_s, p.max_speed_mps, range_median, p.station_keeping_s, p.max_step_s
+            p.relative_speed_sd_mps,
+            p.relative_tau_s,
+            p.max_speed_mps,
+            p.range_prior_m,
+            p.station_keeping_s,
+            p.max_step_s,
         )
 
     def _sighted_motion(self) -> bf.Motion:
@@ -304,14 +307,12 @@ class Estimator:
             c.heading_deg,
             c.axis_deg,
             self._sigma(c),
-            self._range_prior,
-            self._range_log_sd,
+            self.p.range_prior_m,
+            self.p.range_prior_log_sd,
             self.p.relative_speed_sd_mps,
         )
         state = StatusState("vocal", c.t, c.t, c.t)
-        self.beliefs.append(
-            Belief(self._serial, cloud, self._motion(self._range_prior), state, c.t, amplitude_db=c.amplitude_db)
-        )
+        self.beliefs.append(Belief(self._serial, cloud, self._motion(), state, c.t, amplitude_db=c.amplitude_db))
         if self.p.confirm_matches <= 1:
             return self._publish(self.beliefs[-1], max(c.t, self.t))
         return []

@@ -6,12 +6,9 @@
 import L from "leaflet";
 import { ageFade } from "../../state/selectors";
 import type { Belief, BeliefSnapshot, Candidate } from "../../state/types";
+import { escapeHtml } from "../../ui/dom";
 import type { MapLayer, RenderContext, Renderers } from "../layer";
 import { ParticleCanvas } from "./particle_canvas";
-
-function escapeHtml(s: string): string {
-  return s.replace(/[&<>"']/g, (ch) => `&#${ch.charCodeAt(0)};`);
-}
 
 export class BeliefsLayer implements MapLayer {
   readonly id = "beliefs";
