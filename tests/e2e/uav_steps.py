@@ -73,9 +73,12 @@ def open_console(page: Any, server: Server, token: str) -> None:
 
 
 def hold_confirm(
-    page: Any, hold_ms: int = HOLD_MS + 300, during: Callable[[], None] | None = None, timeout_ms: int = 10_000
+    page: Any, hold_ms: int | None = None, during: Callable[[], None] | None = None, timeout_ms: int = 10_000
 ) -> None:
-    """Press and hold the confirm button until the bar has filled (running `during` meanwhile), then let go."""
+    """Press and hold the confirm button, as an operator does, until the bar has filled and fired (it leaves the
+    armed/holding state), running `during` meanwhile; then let go. With `hold_ms`, let go after that long instead
+    (the "let go too early" case). Waiting on the bar, not on a fixed time, keeps a loaded machine's late timer
+    from turning the test's release into a real early release."""
     button = page.get_by_test_id("confirm-hold")
     button.wait_for(state="visible", timeout=timeout_ms)
     box = button.bounding_box()
@@ -83,10 +86,18 @@ def hold_confirm(
     page.mouse.move(box["x"] + box["width"] / 2, box["y"] + box["height"] / 2)
     page.mouse.down()
     t0 = time.monotonic()
-    if during is not None:
-        during()
-    page.wait_for_timeout(max(0.0, hold_ms - 1000 * (time.monotonic() - t0)))
-    page.mouse.up()
+    try:
+        if during is not None:
+            during()
+        if hold_ms is not None:
+            page.wait_for_timeout(max(0.0, hold_ms - 1000 * (time.monotonic() - t0)))
+            return
+        page.wait_for_function(
+            "() => !['armed', 'holding'].includes(document.querySelector('[data-testid=confirm-bar]')?.dataset.state)",
+            timeout=max(timeout_ms, 4 * HOLD_MS),
+        )
+    finally:
+        page.mouse.up()
 
 
 def panel(page: Any) -> dict[str, str]:
