@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from rendezvous.core.planner import decide, round_trip_s
-from rendezvous.core.planning_paths import PathBuilder, first_contact, return_s
+from rendezvous.core.planning_paths import PathBuilder, contacts, earliest_contact, first_contact, return_s
 from rendezvous.core.planning_types import BoatState, Candidate, Group, PlannerParams, PlanningState, UavState
 
 P = PlannerParams(n_particles=400, flight_time_s=600.0)
@@ -56,6 +56,28 @@ def test_first_contact_matches_brute_force_sampling() -> None:
             assert not np.isfinite(got[i]) or got[i] >= ts[-1] - 0.1
         else:
             assert got[i] == pytest.approx(float(hit[0]), abs=0.06)
+
+
+def test_cached_contacts_of_a_subset_equal_first_contact_with_launch_times() -> None:
+    """The planner's relaunch chain reuses one tour's geometry for any subset of particles and launch times."""
+    rng = np.random.default_rng(3)
+    pb = PathBuilder(P, BoatState(0.0, 0.0), 0.0, (0.0, 0.0), 1e6)
+    pb.hover(10.0)
+    pb.orbit((400.0, -300.0), 60.0)
+    pb.go_home()
+    seg = pb.segments()
+    n = 400
+    whale = rng.uniform(-700, 700, size=(n, 2))
+    vel = rng.normal(0, 0.7, size=(n, 2))
+    starts = np.sort(rng.uniform(0, 2000, size=(n, 3)), axis=1)
+    ends = starts + rng.uniform(60, 600, size=(n, 3))
+    whole = contacts(seg, whale, vel, 200.0)
+    rows = np.sort(rng.choice(n, size=150, replace=False))
+    launch = rng.uniform(0, 1500, size=rows.size)
+    got = earliest_contact(whole.subset(rows), starts[rows], ends[rows], launch)
+    want = first_contact(seg, whale[rows], vel[rows], starts[rows], ends[rows], 200.0, launch=launch)
+    assert np.isfinite(want).sum() > 10
+    np.testing.assert_array_equal(got, want)
 
 
 def test_paths_keep_the_return_and_reserve_at_every_segment() -> None:

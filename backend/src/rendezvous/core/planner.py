@@ -28,7 +28,16 @@ from numpy.typing import NDArray
 
 from rendezvous.core import dive_model
 from rendezvous.core.planning_belief import PlanningBelief, sample_belief
-from rendezvous.core.planning_paths import PathBuilder, Point, Segments, first_contact, return_s
+from rendezvous.core.planning_paths import (
+    Contacts,
+    PathBuilder,
+    Point,
+    Segments,
+    contacts,
+    earliest_contact,
+    first_contact,
+    return_s,
+)
 from rendezvous.core.planning_types import BoatState, Group, PlannerParams, PlanningState, TargetKey
 
 FloatArray = NDArray[np.float64]
@@ -100,6 +109,7 @@ class _Rollout:
         self.gidx = {g.id: j for j, g in enumerate(groups)}
         self.base = [self._base_tours(j) for j in range(len(groups))]
         self._free_cache: dict[int, tuple[FloatArray, FloatArray, FloatArray]] = {}
+        self._contacts_cache: dict[tuple[int, int], Contacts] = {}
 
     def _planning_reserve(self) -> PlannerParams:
         return replace(self.p, reserve_s=self.p.reserve_s + slack_s(self.p))
@@ -165,16 +175,10 @@ class _Rollout:
             launch = lk[np.arange(live.size), ok.argmax(axis=1)]
             if i == 0:
                 first[live] = launch
-            hit = first_contact(
-                bseg,
-                b.whale[r],
-                b.whale_v[r],
-                b.starts[r],
-                b.ends[r],
-                p.rendezvous_radius_m,
-                launch=launch,
-                drift_from_launch=True,
-            )
+            # a relaunch flies the tour on a belief as fresh as today's: the geometry does not depend on the
+            # launch time, so it is computed once per tour and decision (_tour_contacts); only the windows shift
+            c = self._tour_contacts(j, i % len(tours)).subset(r - j * b.m)
+            hit = earliest_contact(c, b.starts[r], b.ends[r], launch)
             met[live] = hit
             launches[live] += 1.0
             miss = ~np.isfinite(hit)
@@ -182,6 +186,16 @@ class _Rollout:
             ready = ready.copy()
             ready[live] = launch[miss] + flight + p.swap_s
         return met, launches, first
+
+    def _tour_contacts(self, j: int, i: int) -> Contacts:
+        """Where base tour i of group j comes within the radius of each of the group's particles (cached)."""
+        if (j, i) not in self._contacts_cache:
+            rows = slice(j * self.b.m, (j + 1) * self.b.m)
+            seg = self.base[j][i][0]
+            self._contacts_cache[j, i] = contacts(
+                seg, self.b.whale[rows], self.b.whale_v[rows], self.p.rendezvous_radius_m
+            )
+        return self._contacts_cache[j, i]
 
     def _free(self, j: int) -> tuple[FloatArray, FloatArray, FloatArray]:
         """The base chain of group j with no readiness constraint, computed once per decision: any alternative

@@ -17,6 +17,7 @@ from numpy.typing import NDArray
 from rendezvous.core.planning_types import BoatState, PlannerParams
 
 FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.intp]
 Point = tuple[float, float]
 
 BOAT_EXTRAPOLATION_S = 300.0
@@ -178,46 +179,43 @@ class Segments:
     vel: FloatArray
 
 
-def first_contact(
-    seg: Segments,
-    whale: FloatArray,
-    whale_v: FloatArray,
-    starts: FloatArray,
-    ends: FloatArray,
-    radius_m: float,
-    launch: FloatArray | None = None,
-    drift_from_launch: bool = False,
-) -> FloatArray:
-    """Earliest time (s, caller's relative clock) each of N particles is met; inf if never.
+@dataclass(frozen=True, slots=True)
+class Contacts:
+    """Where a path comes within the radius of N drifting whale particles, whatever their surface windows: one
+    entry per (particle, segment) pair that does, in particle order. Times relative to the path's launch."""
 
-    whale (N, 2): particle whale position at time 0; whale_v (N, 2): its drift (m/s); starts/ends (N, K): its
-    surface windows; launch (N,): per-particle time at which the path's t = 0 happens (default 0). With
-    `drift_from_launch` the whale drifts only from the launch on (a later flight is planned on a belief as
-    fresh as today's), otherwise from time 0.
-    """
+    n: int
+    row: IntArray  # (P,) particle index, non-decreasing
+    seg_t0: FloatArray  # (P,) start of the pair's segment (s)
+    lo: FloatArray  # (P,) in-range interval within the segment (s from its start)
+    hi: FloatArray
+
+    def subset(self, rows: IntArray) -> Contacts:
+        """The contacts of particles `rows` (increasing indices), renumbered 0..len(rows)-1."""
+        at = np.full(self.n, -1, dtype=np.intp)
+        at[rows] = np.arange(rows.size)
+        new = at[self.row]
+        keep = new >= 0
+        return Contacts(rows.size, new[keep], self.seg_t0[keep], self.lo[keep], self.hi[keep])
+
+
+def contacts(seg: Segments, whale: FloatArray, whale_v: FloatArray, radius_m: float) -> Contacts:
+    """The in-range intervals of path `seg` and N whale particles: whale (N, 2) at the launch (m), drifting at
+    whale_v (N, 2) m/s from the launch on; per segment the in-range interval is a quadratic inequality in time."""
     n = whale.shape[0]
-    out: FloatArray = np.full(n, np.inf)
     if seg.t0.size == 0 or n == 0:
-        return out
-    lt = np.zeros(n) if launch is None else launch
-    t_end = float(seg.t0[-1] + seg.dur[-1])
-    # only particles with a surface window overlapping the flight can be met
-    live = np.any((starts <= (lt + t_end)[:, None]) & (ends >= (lt + float(seg.t0[0]))[:, None]), axis=1)
-    rows = np.flatnonzero(live)
-    if rows.size == 0:
-        return out
-    w, wv, lr = whale[rows], whale_v[rows], lt[rows]
-    t_abs = lr[:, None] + seg.t0[None, :]  # (R, S) absolute segment start
-    t_drift = seg.t0[None, :] if drift_from_launch else t_abs
+        empty = np.zeros(0)
+        return Contacts(n, np.zeros(0, dtype=np.intp), empty, empty, empty)
+    t_drift = seg.t0[None, :]
     # relative position at each segment's start (dx, dy), relative velocity (rx, ry); in place, few temporaries
-    dx = wv[:, 0:1] * t_drift
-    dx += w[:, 0:1]
+    dx = whale_v[:, 0:1] * t_drift
+    dx += whale[:, 0:1]
     np.subtract(seg.p0[None, :, 0], dx, out=dx)
-    dy = wv[:, 1:2] * t_drift
-    dy += w[:, 1:2]
+    dy = whale_v[:, 1:2] * t_drift
+    dy += whale[:, 1:2]
     np.subtract(seg.p0[None, :, 1], dy, out=dy)
-    rx = seg.vel[None, :, 0] - wv[:, 0:1]
-    ry = seg.vel[None, :, 1] - wv[:, 1:2]
+    rx = seg.vel[None, :, 0] - whale_v[:, 0:1]
+    ry = seg.vel[None, :, 1] - whale_v[:, 1:2]
     a = rx * rx
     a += ry * ry
     hb = dx * rx  # half of b
@@ -229,20 +227,55 @@ def first_contact(
     disc -= a * c  # quarter discriminant
     moving = a > 1e-12
     ok = np.where(moving, disc >= 0.0, c <= 0.0)
-    ri, si = np.nonzero(ok)  # the few (particle, segment) pairs that come within the radius
-    if ri.size == 0:
-        return out
+    ri, si = np.nonzero(ok)  # the few (particle, segment) pairs that come within the radius (row-major order)
     a_, b_, q_, m_ = a[ri, si], hb[ri, si], disc[ri, si], moving[ri, si]
     safe_a = np.where(m_, a_, 1.0)
     sq = np.sqrt(np.maximum(q_, 0.0))
     lo = np.maximum(np.where(m_, (-b_ - sq) / safe_a, 0.0), 0.0)
     hi = np.minimum(np.where(m_, (-b_ + sq) / safe_a, np.inf), seg.dur[si])
     keep = lo <= hi
-    ri, si, lo, hi = ri[keep], si[keep], lo[keep], hi[keep]
-    base = t_abs[ri, si]
-    r_glob = rows[ri]
-    c_lo = np.maximum((base + lo)[:, None], starts[r_glob])
-    c_hi = np.minimum((base + hi)[:, None], ends[r_glob])
+    return Contacts(n, ri[keep], seg.t0[si[keep]], lo[keep], hi[keep])
+
+
+def earliest_contact(c: Contacts, starts: FloatArray, ends: FloatArray, launch: FloatArray | None = None) -> FloatArray:
+    """Earliest time (s, the caller's clock) each of c.n particles is met at the surface; inf if never.
+    starts/ends (N, K): its surface windows; launch (N,): when the path's t = 0 happens (default 0)."""
+    out: FloatArray = np.full(c.n, np.inf)
+    if c.row.size == 0:
+        return out
+    base = c.seg_t0 if launch is None else launch[c.row] + c.seg_t0
+    c_lo = np.maximum((base + c.lo)[:, None], starts[c.row])
+    c_hi = np.minimum((base + c.hi)[:, None], ends[c.row])
     hit = np.where(c_lo <= c_hi, c_lo, np.inf).min(axis=1)
-    np.minimum.at(out, r_glob, hit)
+    heads = np.flatnonzero(np.r_[True, c.row[1:] != c.row[:-1]])  # each particle's pairs are one run
+    out[c.row[heads]] = np.minimum.reduceat(hit, heads)
+    return out
+
+
+def first_contact(
+    seg: Segments,
+    whale: FloatArray,
+    whale_v: FloatArray,
+    starts: FloatArray,
+    ends: FloatArray,
+    radius_m: float,
+    launch: FloatArray | None = None,
+) -> FloatArray:
+    """Earliest time (s, caller's relative clock) each of N particles is met; inf if never.
+
+    whale (N, 2): particle whale position at the path's launch; whale_v (N, 2): its drift (m/s) from the launch
+    on; starts/ends (N, K): its surface windows; launch (N,): per-particle time at which the path's t = 0
+    happens (default 0). Only particles with a window overlapping the flight get their geometry computed.
+    """
+    n = whale.shape[0]
+    out: FloatArray = np.full(n, np.inf)
+    if seg.t0.size == 0 or n == 0:
+        return out
+    lt = np.zeros(n) if launch is None else launch
+    t_end = float(seg.t0[-1] + seg.dur[-1])
+    live = np.any((starts <= (lt + t_end)[:, None]) & (ends >= (lt + float(seg.t0[0]))[:, None]), axis=1)
+    rows = np.flatnonzero(live)
+    if rows.size:
+        c = contacts(seg, whale[rows], whale_v[rows], radius_m)
+        out[rows] = earliest_contact(c, starts[rows], ends[rows], None if launch is None else launch[rows])
     return out
