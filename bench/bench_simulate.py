@@ -16,6 +16,7 @@ import argparse
 import json
 import math
 import os
+import resource
 import sys
 import time
 from pathlib import Path
@@ -45,7 +46,25 @@ def recompute(run: dict[str, Any], whale: WhaleTruth, radius: float) -> bool:
     return False
 
 
+def _steal_s() -> float | None:
+    """CPU time stolen from this VM by its host so far (s, all cores; Linux /proc/stat), None elsewhere."""
+    try:
+        fields = Path("/proc/stat").read_text().split("\n", 1)[0].split()
+        return int(fields[8]) / os.sysconf("SC_CLK_TCK")
+    except (OSError, IndexError, ValueError):
+        return None
+
+
+def _cpu_s() -> float:
+    """CPU time (s) of this process and its reaped children (the study's worker pool)."""
+    me, kids = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return me.ru_utime + me.ru_stime + kids.ru_utime + kids.ru_stime
+
+
 def speed(n_per_day: int) -> dict[str, Any]:
+    """Wall time of the runs, with the CPU time they used and the time the host stole from this VM meanwhile: on
+    a shared machine the wall time alone mixes the code's speed with the neighbours'."""
+    steal0, cpu0 = _steal_s(), _cpu_s()
     t0 = time.perf_counter()
     trace_s = 0.0
     runs = 0
@@ -54,9 +73,17 @@ def speed(n_per_day: int) -> dict[str, Any]:
         trace_s += sum(r["end_t"] - r["start_t"] for r in out["runs"])
         runs += len(out["runs"])
     wall = time.perf_counter() - t0
+    cpu = _cpu_s() - cpu0
+    steal1 = _steal_s()
+    cores = min(2, os.cpu_count() or 1)
+    stolen = None if steal0 is None or steal1 is None else steal1 - steal0
     return {
         "runs": runs,
         "wall_s": round(wall, 1),
+        "cpu_s": round(cpu, 1),
+        "cores": cores,
+        "cpu_s_per_60_runs_per_core": round(cpu * 60.0 / runs / cores, 1),
+        "stolen_share_of_cores": None if stolen is None else round(stolen / (wall * (os.cpu_count() or 1)), 3),
         "trace_h_per_run": round(trace_s / runs / 3600.0, 2),
         "wall_s_per_60_runs": round(wall * 60.0 / runs, 1),
         "floor_s": 600.0,

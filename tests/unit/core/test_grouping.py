@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
-from rendezvous.core.grouping import Detections, choose_components, group_batch
+from rendezvous.core.grouping import Detections, choose_components, group_batch, one_component_bic
 
 
 def _dets(axis: list[float], sigma: float = 1.0, heading: float = 90.0) -> Detections:
@@ -56,3 +57,20 @@ def test_endfire_angles_stay_in_range() -> None:
     cl = group_batch(_dets([0.0, 0.5, 1.0, 179.0, 179.5, 180.0], heading=10.0), 3, 8.0, 30, floor_deg=5.0)
     assert all(0.0 <= c.axis_deg <= 180.0 for c in cl)
     assert len(cl) == 2  # toward the boat and away from it are the two ends of the axis, not neighbours
+
+
+def test_one_component_bic_in_closed_form_equals_sklearns() -> None:
+    """choose_components scores n = 1 without EM: its BIC must be the one sklearn's fit gives."""
+    import warnings
+
+    from sklearn.exceptions import ConvergenceWarning
+    from sklearn.mixture import GaussianMixture
+
+    rng = np.random.default_rng(5)
+    for _ in range(30):
+        x = rng.uniform(0, 180) + rng.normal(0, rng.uniform(0.5, 20), size=int(rng.integers(4, 120)))
+        reg = float(rng.uniform(0.01, 4.0))
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", ConvergenceWarning)
+            g = GaussianMixture(1, reg_covar=reg, means_init=[[float(np.median(x))]]).fit(x.reshape(-1, 1))
+        assert one_component_bic(x, reg) == pytest.approx(g.bic(x.reshape(-1, 1)), rel=1e-12)

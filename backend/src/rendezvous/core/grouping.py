@@ -101,6 +101,14 @@ def _summarise(d: Detections, idx: NDArray[np.intp]) -> Cluster:
     )
 
 
+def one_component_bic(x: FloatArray, reg_var: float) -> float:
+    """BIC of one Gaussian on the 1-D sample x, in closed form: EM's fixed point is the sample mean and the sample
+    variance plus the floor ``reg_var``; two parameters."""
+    var = float(np.var(x)) + reg_var
+    loglik = -0.5 * float(np.sum(np.log(2.0 * np.pi * var) + (x - float(np.mean(x))) ** 2 / var))
+    return -2.0 * loglik + 2.0 * float(np.log(x.size))
+
+
 def choose_components(x: FloatArray, k: int, max_iter: int, reg_var: float = 1.0, seed: int = 0) -> NDArray[np.intp]:
     """GMM labels of the 1-D sample x with n <= k components chosen by minimum BIC (labels 0..n-1).
 
@@ -115,9 +123,9 @@ def choose_components(x: FloatArray, k: int, max_iter: int, reg_var: float = 1.0
     from sklearn.mixture import GaussianMixture
 
     data = x.reshape(-1, 1)
-    best_bic = np.inf
+    best_bic = one_component_bic(x, reg_var)
     best: NDArray[np.intp] = np.zeros(m, dtype=np.intp)
-    for n in range(1, n_max + 1):
+    for n in range(2, n_max + 1):
         means = np.quantile(x, (np.arange(n) + 0.5) / n).reshape(-1, 1)
         gmm = GaussianMixture(
             n,

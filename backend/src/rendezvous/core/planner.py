@@ -273,6 +273,10 @@ def decide(
         act: Action = "return" if u.airborne else "wait"
         return PlanDecision(state.t, act, None, None, None, None, "no belief to fly to", ())
     swept = np.array([(ts - state.t, e, n) for ts, e, n in state.swept], dtype=np.float64).reshape(-1, 3)
+    if not u.airborne and u.ready_in_s > 0.0:
+        # nothing can launch before the swap ends, so waiting is the only action: no rollout to score it
+        why = f"battery swap in progress: ready in {u.ready_in_s:.0f} s"
+        return PlanDecision(state.t, "wait", None, None, None, None, why, ())
     if not u.airborne and _nothing_soon(groups, state, params, dive):
         why = "wait: no surfacing likely within one battery"
         return PlanDecision(state.t, "wait", None, None, None, None, why, ())
@@ -284,18 +288,15 @@ def decide(
             Alternative("return", None, state.boat.east, state.boat.north, *ro.cost(seg, landed + params.swap_s))
         )
     else:
-        alts.append(
-            Alternative("wait", None, None, None, *ro.cost(None, max(params.decision_interval_s, u.ready_in_s)))
-        )
-    if u.airborne or u.ready_in_s <= 0.0:
-        for key in eligible_targets(state, groups):
-            pos = ro.pos[key]
-            trip = round_trip_s(state, pos, params)
-            if not battery_ok(state, trip, params):
-                continue
-            seg, landed = ro.fly(key, takeoff=not u.airborne)
-            mean, share = ro.cost(seg, landed + params.swap_s, takeoff=not u.airborne)
-            alts.append(Alternative("goto" if u.airborne else "takeoff", key, pos[0], pos[1], mean, share, trip))
+        alts.append(Alternative("wait", None, None, None, *ro.cost(None, params.decision_interval_s)))
+    for key in eligible_targets(state, groups):
+        pos = ro.pos[key]
+        trip = round_trip_s(state, pos, params)
+        if not battery_ok(state, trip, params):
+            continue
+        seg, landed = ro.fly(key, takeoff=not u.airborne)
+        mean, share = ro.cost(seg, landed + params.swap_s, takeoff=not u.airborne)
+        alts.append(Alternative("goto" if u.airborne else "takeoff", key, pos[0], pos[1], mean, share, trip))
     return _choose(state, params, alts)
 
 
@@ -316,8 +317,7 @@ def _choose(state: PlanningState, params: PlannerParams, alts: list[Alternative]
     if state.uav.airborne and not battery_ok(state, home_s, params):
         return _decision(state, base, alts, f"battery: {state.uav.remaining_s:.0f} s left, return needs {home_s:.0f} s")
     if not flights:
-        why = "no candidate within a round trip" if state.uav.ready_in_s <= 0.0 else "battery swap in progress"
-        return _decision(state, base, alts, why)
+        return _decision(state, base, alts, "no candidate within a round trip")
     best = min(flights, key=lambda a: a.expected_s)
     if state.uav.airborne and state.current is not None:
         cur = next((a for a in flights if a.target == state.current), None)
