@@ -20,6 +20,7 @@ from rendezvous.core import dive_model, safety
 from rendezvous.core.geo import LocalFrame
 from rendezvous.core.planner import PlanDecision, decide, slack_s
 from rendezvous.core.planning_types import (
+    READY_BATTERY_FRAC,
     BoatState,
     Candidate,
     Group,
@@ -188,7 +189,7 @@ class PlannerConsumer:
             return None
         groups = self._groups(t)
         u = self.uav
-        full = u.remaining_s >= 0.95 * self.params.flight_time_s
+        full = u.remaining_s >= READY_BATTERY_FRAC * self.params.flight_time_s
         ready_in = 0.0
         if not u.airborne and not full:
             since = t - u.landed_t if u.landed_t is not None else 0.0
@@ -213,7 +214,7 @@ class PlannerConsumer:
         airborne)."""
         if self.uav.airborne:
             return None
-        ready = str(self.uav.remaining_s >= 0.95 * self.params.flight_time_s)
+        ready = str(self.uav.remaining_s >= READY_BATTERY_FRAC * self.params.flight_time_s)
         beliefs = (self.snapshot or {}).get("beliefs", [])
         return (("battery", ready), *((str(b.get("id")), str(b.get("status"))) for b in beliefs))
 

@@ -321,10 +321,16 @@ def _choose(state: PlanningState, params: PlannerParams, alts: list[Alternative]
     best = min(flights, key=lambda a: a.expected_s)
     if state.uav.airborne and state.current is not None:
         cur = next((a for a in flights if a.target == state.current), None)
-        if cur is not None and best.expected_s > cur.expected_s - params.switch_gain_s:
+        margin = params.switch_gain_s + params.switch_gain_frac * cur.expected_s if cur is not None else 0.0
+        if cur is not None and best.expected_s > cur.expected_s - margin:
             best = cur
-    gain = params.takeoff_gain_s if not state.uav.airborne else 0.0
-    if best.expected_s < base.expected_s - gain:
+    # grounded, a takeoff must beat waiting by takeoff_gain_s; airborne, a tie keeps flying (a whale the belief
+    # says is met now is met by every action, and going home would leave it)
+    if state.uav.airborne:
+        fly = best.expected_s <= base.expected_s
+    else:
+        fly = best.expected_s < base.expected_s - params.takeoff_gain_s
+    if fly:
         why = (f"{best.action} {best.target[0]}#{best.target[1]}" if best.target else best.action) + (
             f": E[T]={best.expected_s:.0f} s, met {best.p_success:.0%} vs {base.action} {base.expected_s:.0f} s"
         )

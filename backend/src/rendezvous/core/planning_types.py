@@ -18,6 +18,10 @@ def _i(default: int, unit: str, doc: str, **bounds: float) -> int:
     return field(default=default, metadata={"unit": unit, "doc": doc, **bounds})
 
 
+READY_BATTERY_FRAC = 0.95
+"""A grounded UAV whose battery holds at least this share of a full one flies again without a swap."""
+
+
 @dataclass(frozen=True)
 class PlannerParams:
     """Rollout planner tunables (UAV kinematics, battery policy, search pattern, belief size)."""
@@ -58,6 +62,13 @@ class PlannerParams:
     takeoff_gain_s: float = _f(5.0, "s", "takeoff must beat waiting by this much expected time", ge=0.0)
     flight_cost_s: float = _f(60.0, "s", "cost of launching a flight, in seconds of rendezvous time", ge=0.0)
     switch_gain_s: float = _f(10.0, "s", "a new target must beat the current one by this much", ge=0.0)
+    switch_gain_frac: float = _f(
+        0.2,
+        "",
+        "a new target must also beat the current one by this share of its expected time (rollout noise)",
+        ge=0.0,
+        le=1.0,
+    )
     proposal_ttl_s: float = _f(30.0, "s", "proposals expire this long after they are made", gt=0.0, le=3600.0)
 
 

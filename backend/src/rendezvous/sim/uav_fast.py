@@ -2,7 +2,8 @@
 
 ENU metres in the simulator's local frame, altitude metres above the boat deck, times seconds. It flies at most
 `speed_mps` horizontally, climbs/descends at fixed rates, drains one second of battery per airborne second, and
-after landing needs `swap_s` for a fresh battery. Like a real autopilot it answers commands with accept/refuse,
+after landing needs `swap_s` for a fresh battery (none while the battery holds READY_BATTERY_FRAC of a full one,
+as the planner assumes). Like a real autopilot it answers commands with accept/refuse,
 and it has a battery failsafe: when what is left only just covers the way back to the boat (no reserve), it
 returns by itself (counted in `failsafe_rtl`). Airborne with an empty battery sets `battery_empty_airborne`.
 """
@@ -12,6 +13,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from typing import Any, Literal
+
+from rendezvous.core.planning_types import READY_BATTERY_FRAC
 
 Mode = Literal["grounded", "takeoff", "goto", "orbit", "rtl", "land"]
 
@@ -136,7 +139,9 @@ class FastUav:
         on_deck = math.hypot(boat[0] - self.east, boat[1] - self.north) <= 2 * self.cfg.land_radius_m + 1.0
         self.mode, self.target, self.queue = "grounded", None, []
         self.east, self.north = boat if on_deck else (self.east, self.north)
-        self.swap_until = t + self.cfg.swap_s
+        # the crew swaps a used battery; one still nearly full flies again at once (as the planner assumes)
+        full = self.battery_s >= READY_BATTERY_FRAC * self.cfg.flight_time_s
+        self.swap_until = t if full else t + self.cfg.swap_s
 
     def _return_need(self, boat: tuple[float, float], boat_v: tuple[float, float]) -> float:
         """Battery (s) to chase the boat (pure pursuit) and descend onto it."""
