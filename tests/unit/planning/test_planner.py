@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
 
-from rendezvous.core.planner import decide, round_trip_s
+from rendezvous.core.planner import Alternative, _choose, decide, round_trip_s
 from rendezvous.core.planning_paths import PathBuilder, contacts, earliest_contact, first_contact, return_s
 from rendezvous.core.planning_types import BoatState, Candidate, Group, PlannerParams, PlanningState, UavState
 
@@ -116,6 +117,25 @@ def test_grounded_early_in_a_dive_waits() -> None:
 def test_airborne_with_little_battery_returns() -> None:
     d = decide(_state("surface", 60.0, airborne=True, remaining=110.0, uav=(800.0, 0.0)), P, np.random.default_rng(4))
     assert d.action == "return"
+
+
+def test_airborne_over_a_whale_believed_met_keeps_flying() -> None:
+    # every action "meets" a whale that is at the surface within the radius now: a tie must not send the UAV home
+    cands = (Candidate(40.0, 60.0, 1.0, 30.0),)
+    s = _state("surface", 60.0, airborne=True, remaining=500.0, uav=(0.0, 50.0), cands=cands)
+    d = decide(s, P, np.random.default_rng(6))
+    assert d.action == "goto" and d.target == ("g1", 0), d.reason
+
+
+def test_a_new_target_must_beat_the_current_by_a_margin_growing_with_its_expected_time() -> None:
+    s = replace(_state("surface", 60.0, airborne=True, remaining=500.0), current=("g1", 0))
+    home = Alternative("return", None, 0.0, 0.0, 900.0, 0.5)
+    cur = Alternative("goto", ("g1", 0), 700.0, 300.0, 300.0, 0.9)
+    margin = P.switch_gain_s + P.switch_gain_frac * cur.expected_s
+    close = Alternative("goto", ("g1", 1), -650.0, 350.0, cur.expected_s - margin + 5.0, 0.9)
+    assert _choose(s, P, [home, cur, close]).target == ("g1", 0)
+    clear = replace(close, expected_s=cur.expected_s - margin - 5.0)
+    assert _choose(s, P, [home, cur, clear]).target == ("g1", 1)
 
 
 def test_candidate_already_swept_is_left_for_the_other() -> None:

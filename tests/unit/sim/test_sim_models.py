@@ -11,6 +11,7 @@ import pytest
 
 from rendezvous.contracts.events import AcousticAoaBatch, VhfAoa
 from rendezvous.core.geo import LocalFrame
+from rendezvous.core.planning_types import READY_BATTERY_FRAC
 from rendezvous.errors import InputError
 from rendezvous.sim.boat import Boat, BoatConfig, advised_heading
 from rendezvous.sim.flight import FastUavModel, FlightExecutor
@@ -81,6 +82,19 @@ def test_fast_uav_flies_orbits_returns_to_a_moving_boat_and_swaps() -> None:
     assert not u.command(t + 10.0, "takeoff", {})[0]  # swapping
     u.step(t + 181.0, 1.0, boat, (0.0, 0.0))
     assert u.ready(t + 181.0) and u.battery_s == 300.0
+
+
+def test_fast_uav_flies_again_at_once_after_a_short_hop() -> None:
+    """A battery still >= READY_BATTERY_FRAC full is not swapped (the planner counts it ready)."""
+    u = FastUav(UavConfig(flight_time_s=600.0))
+    assert u.command(0.0, "takeoff", {})[0]
+    t = _fly(u, 0.0, 11)
+    assert u.command(t, "rtl", {})[0]
+    while u.airborne and t < 100:
+        t += 1.0
+        u.step(t, 1.0, (0.0, 0.0), (0.0, 0.0))
+    assert not u.airborne and u.battery_s >= READY_BATTERY_FRAC * 600.0
+    assert u.ready(t + 1.0) and u.command(t + 1.0, "takeoff", {})[0]
 
 
 def test_fast_uav_failsafe_returns_before_empty() -> None:
