@@ -321,13 +321,13 @@ def _choose(state: PlanningState, params: PlannerParams, alts: list[Alternative]
     best = min(flights, key=lambda a: a.expected_s)
     if state.uav.airborne and state.current is not None:
         cur = next((a for a in flights if a.target == state.current), None)
-        margin = params.switch_gain_s + params.switch_gain_frac * cur.expected_s if cur is not None else 0.0
-        if cur is not None and best.expected_s > cur.expected_s - margin:
+        if cur is not None and best.expected_s > cur.expected_s - _switch_margin(params, cur):
             best = cur
-    # grounded, a takeoff must beat waiting by takeoff_gain_s; airborne, a tie keeps flying (a whale the belief
-    # says is met now is met by every action, and going home would leave it)
+    # grounded, a takeoff must beat waiting by takeoff_gain_s. Airborne, going home is a change of plan like a new
+    # target: it must beat flying on by the same margin (a tie - a whale the belief says is met now is met by
+    # every action - keeps flying, since going home would leave it)
     if state.uav.airborne:
-        fly = best.expected_s <= base.expected_s
+        fly = base.expected_s >= best.expected_s - _switch_margin(params, best)
     else:
         fly = best.expected_s < base.expected_s - params.takeoff_gain_s
     if fly:
@@ -338,6 +338,11 @@ def _choose(state: PlanningState, params: PlannerParams, alts: list[Alternative]
     return _decision(
         state, base, alts, f"{base.action}: E[T]={base.expected_s:.0f} s, best flight {best.expected_s:.0f} s"
     )
+
+
+def _switch_margin(params: PlannerParams, current: Alternative) -> float:
+    """How much (s) another action must beat flying on to `current`: rollout noise grows with its expected time."""
+    return params.switch_gain_s + params.switch_gain_frac * current.expected_s
 
 
 def _decision(state: PlanningState, a: Alternative, alts: list[Alternative], reason: str) -> PlanDecision:

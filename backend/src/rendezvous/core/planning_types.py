@@ -61,7 +61,9 @@ class PlannerParams:
     base_flights: int = _i(3, "", "flights the grounded base policy may make per rollout", ge=1, le=10)
     takeoff_gain_s: float = _f(5.0, "s", "takeoff must beat waiting by this much expected time", ge=0.0)
     flight_cost_s: float = _f(60.0, "s", "cost of launching a flight, in seconds of rendezvous time", ge=0.0)
-    switch_gain_s: float = _f(10.0, "s", "a new target must beat the current one by this much", ge=0.0)
+    switch_gain_s: float = _f(
+        10.0, "s", "in flight, a new target or going home must beat flying on to the current one by this much", ge=0.0
+    )
     switch_gain_frac: float = _f(
         0.2,
         "",
