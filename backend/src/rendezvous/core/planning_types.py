@@ -67,7 +67,7 @@ class PlannerParams:
     switch_gain_frac: float = _f(
         0.2,
         "",
-        "a new target must also beat the current one by this share of its expected time (rollout noise)",
+        "that margin also grows by this share of the current target's expected time (rollout noise grows with it)",
         ge=0.0,
         le=1.0,
     )
