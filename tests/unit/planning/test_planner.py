@@ -138,6 +138,16 @@ def test_a_new_target_must_beat_the_current_by_a_margin_growing_with_its_expecte
     assert _choose(s, P, [home, cur, clear]).target == ("g1", 1)
 
 
+def test_in_flight_going_home_must_beat_flying_on_by_the_margin() -> None:
+    s = replace(_state("surface", 60.0, airborne=True, remaining=500.0), current=("g1", 0))
+    cur = Alternative("goto", ("g1", 0), 700.0, 300.0, 3.0, 1.0)
+    assert _choose(s, P, [Alternative("return", None, 0.0, 0.0, 1.0, 1.0), cur]).action == "goto"
+    far = replace(cur, expected_s=400.0)
+    margin = P.switch_gain_s + P.switch_gain_frac * far.expected_s
+    assert _choose(s, P, [Alternative("return", None, 0.0, 0.0, 400.0 - margin + 1.0, 1.0), far]).action == "goto"
+    assert _choose(s, P, [Alternative("return", None, 0.0, 0.0, 400.0 - margin - 1.0, 1.0), far]).action == "return"
+
+
 def test_candidate_already_swept_is_left_for_the_other() -> None:
     # the UAV orbited candidate 0 during this surfacing and saw nothing: the mirror is next
     sweep = tuple((-100.0 + k * 10.0, 700.0 + 100 * math.cos(k / 3), 300.0 + 100 * math.sin(k / 3)) for k in range(10))
