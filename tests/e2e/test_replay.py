@@ -48,7 +48,8 @@ def wait_live_beliefs(page: Any, after_t: float = 0.0) -> tuple[float, list[dict
 def open_replay(page: Any) -> None:
     page.get_by_test_id("replay-open").click()
     page.get_by_test_id("replay-view").wait_for(state="visible")
-    page.wait_for_selector("[data-testid=replay-info][data-state=ready]", timeout=30_000)
+    # the demo encounter grows while the suite runs: on a slow CI host loading it took more than 30 s
+    page.wait_for_selector("[data-testid=replay-info][data-state=ready]", timeout=90_000)
 
 
 def seek(page: Any, t: float, exact: bool = True) -> None:
@@ -163,7 +164,8 @@ def test_whatif_side_by_side_differs_when_a_setting_changes(
     page.get_by_test_id("login-token").fill(demo_server.observer_token)
     page.get_by_test_id("login-submit").click()
     page.get_by_test_id("replay-view").wait_for(state="visible")
-    page.wait_for_selector("[data-testid=replay-info][data-state=ready]", timeout=30_000)
+    # the demo encounter grows while the suite runs: on a slow CI host loading it took more than 30 s
+    page.wait_for_selector("[data-testid=replay-info][data-state=ready]", timeout=90_000)
     page.wait_for_function(
         "() => Number(document.querySelector('[data-testid=replay-map-beliefs]').dataset.count) > 0",
         timeout=BELIEFS_TIMEOUT_MS,

@@ -24,7 +24,7 @@ def test_detects_autopilot_and_sets_message_intervals() -> None:
             assert gs.view.autopilot == "px4" and gs.view.mode == "AUTO.LOITER" and gs.view.mav_type == 2
             assert gs.wait_for(lambda v: v.home_alt_amsl is not None and v.battery_pct is not None, 3.0)
             deadline = time.monotonic() + 3.0
-            while time.monotonic() < deadline and link.intervals[33] != 0.125:
+            while time.monotonic() < deadline and (link.intervals[33] != 0.125 or link.intervals[147] != 0.5):
                 time.sleep(0.05)
             assert link.intervals[33] == 0.125 and link.intervals[147] == 0.5
             v = gs.snapshot()
