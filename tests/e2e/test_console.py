@@ -81,9 +81,14 @@ def test_observer_sees_boat_track_and_bearing_fans(
     track_2 = wait_count_above(page, "track", track_1, 60_000)
     fans_2 = wait_count_above(page, "fans", fans_1, 60_000)
     seq_2 = int(page.evaluate("document.body.dataset.lastSeq"))
-    newest_fan_2 = int(page.get_by_test_id("layer-fans").get_attribute("data-newest-seq") or -1)
     assert track_2 > track_1 and fans_2 > fans_1 and seq_2 > seq_1
-    assert newest_fan_2 > newest_fan_1 >= 0, "new bearing batches keep arriving"
+    # the fan count and the newest batch's seq are two attributes: wait for the second rather than race it
+    assert newest_fan_1 >= 0
+    page.wait_for_function(
+        "(s) => Number(document.querySelector('[data-testid=layer-fans]').dataset.newestSeq) > s",
+        arg=newest_fan_1,
+        timeout=60_000,
+    )
     fans = page.evaluate("({...document.querySelector('[data-testid=layer-fans]').dataset})")
     assert int(fans["batches"]) >= 1
     assert int(fans["lines"]) == 2 * int(fans["count"]), "every detection is drawn on both mirror bearings"
