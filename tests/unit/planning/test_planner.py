@@ -81,6 +81,20 @@ def test_cached_contacts_of_a_subset_equal_first_contact_with_launch_times() -> 
     np.testing.assert_array_equal(got, want)
 
 
+def test_contacts_merge_an_orbits_chords_into_one_interval_per_particle() -> None:
+    """A whale inside the orbit is in range from late on the approach leg over every chord: one interval."""
+    pb = PathBuilder(P, BoatState(0.0, 0.0), 0.0, (0.0, 0.0), 1e6)
+    pb.fly_to((2000.0, 0.0))
+    pb.orbit((2000.0, 100.0), 120.0)
+    seg = pb.segments()
+    whale = np.array([[2000.0, 100.0], [2030.0, 80.0], [-5000.0, 0.0]])
+    c = contacts(seg, whale, np.zeros((3, 2)), 200.0)
+    assert seg.t0.size > 10 and c.row.tolist() == [0, 1]
+    enter = 200.0 - math.sqrt(200.0**2 - 100.0**2) / 10.0  # the leg along y = 0 enters 200 m of (2000, 100)
+    assert float(c.lo_t0[0] + c.lo[0]) == pytest.approx(enter)
+    assert float(c.hi_t0[0] + c.hi[0]) == pytest.approx(float(seg.t0[-1] + seg.dur[-1]))
+
+
 def test_paths_keep_the_return_and_reserve_at_every_segment() -> None:
     rng = np.random.default_rng(1)
     for _ in range(50):

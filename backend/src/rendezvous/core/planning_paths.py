@@ -182,12 +182,15 @@ class Segments:
 @dataclass(frozen=True, slots=True)
 class Contacts:
     """Where a path comes within the radius of N drifting whale particles, whatever their surface windows: one
-    entry per (particle, segment) pair that does, in particle order. Times relative to the path's launch."""
+    in-range interval per particle and run of consecutive segments it stays in range over, in particle order. An
+    interval runs from lo_t0 + lo to hi_t0 + hi (s after the path's launch), lo_t0 and hi_t0 the start times of its
+    first and last segment (kept apart so that shifting by a launch time rounds as on a single segment)."""
 
     n: int
     row: IntArray  # (P,) particle index, non-decreasing
-    seg_t0: FloatArray  # (P,) start of the pair's segment (s)
-    lo: FloatArray  # (P,) in-range interval within the segment (s from its start)
+    lo_t0: FloatArray  # (P,)
+    lo: FloatArray
+    hi_t0: FloatArray
     hi: FloatArray
 
     def subset(self, rows: IntArray) -> Contacts:
@@ -196,7 +199,7 @@ class Contacts:
         at[rows] = np.arange(rows.size)
         new = at[self.row]
         keep = new >= 0
-        return Contacts(rows.size, new[keep], self.seg_t0[keep], self.lo[keep], self.hi[keep])
+        return Contacts(rows.size, new[keep], self.lo_t0[keep], self.lo[keep], self.hi_t0[keep], self.hi[keep])
 
 
 def contacts(seg: Segments, whale: FloatArray, whale_v: FloatArray, radius_m: float) -> Contacts:
@@ -205,7 +208,7 @@ def contacts(seg: Segments, whale: FloatArray, whale_v: FloatArray, radius_m: fl
     n = whale.shape[0]
     if seg.t0.size == 0 or n == 0:
         empty = np.zeros(0)
-        return Contacts(n, np.zeros(0, dtype=np.intp), empty, empty, empty)
+        return Contacts(n, np.zeros(0, dtype=np.intp), empty, empty, empty, empty)
     t_drift = seg.t0[None, :]
     # relative position at each segment's start (dx, dy), relative velocity (rx, ry); in place, few temporaries
     dx = whale_v[:, 0:1] * t_drift
@@ -234,7 +237,13 @@ def contacts(seg: Segments, whale: FloatArray, whale_v: FloatArray, radius_m: fl
     lo = np.maximum(np.where(m_, (-b_ - sq) / safe_a, 0.0), 0.0)
     hi = np.minimum(np.where(m_, (-b_ + sq) / safe_a, np.inf), seg.dur[si])
     keep = lo <= hi
-    return Contacts(n, ri[keep], seg.t0[si[keep]], lo[keep], hi[keep])
+    ri, si, lo, hi = ri[keep], si[keep], lo[keep], hi[keep]
+    # merge the intervals of one particle over consecutive segments that meet (an orbit's chords): the earliest
+    # contact in any window is the same, and later steps handle a few times fewer intervals
+    joins = (ri[1:] == ri[:-1]) & (si[1:] == si[:-1] + 1) & (hi[:-1] == seg.dur[si[:-1]]) & (lo[1:] == 0.0)
+    head = np.flatnonzero(np.r_[True, ~joins]) if ri.size else np.zeros(0, dtype=np.intp)
+    tail = np.r_[head[1:] - 1, ri.size - 1] if ri.size else head
+    return Contacts(n, ri[head], seg.t0[si[head]], lo[head], seg.t0[si[tail]], hi[tail])
 
 
 def earliest_contact(c: Contacts, starts: FloatArray, ends: FloatArray, launch: FloatArray | None = None) -> FloatArray:
@@ -243,9 +252,10 @@ def earliest_contact(c: Contacts, starts: FloatArray, ends: FloatArray, launch: 
     out: FloatArray = np.full(c.n, np.inf)
     if c.row.size == 0:
         return out
-    base = c.seg_t0 if launch is None else launch[c.row] + c.seg_t0
-    c_lo = np.maximum((base + c.lo)[:, None], starts[c.row])
-    c_hi = np.minimum((base + c.hi)[:, None], ends[c.row])
+    lo_base = c.lo_t0 if launch is None else launch[c.row] + c.lo_t0
+    hi_base = c.hi_t0 if launch is None else launch[c.row] + c.hi_t0
+    c_lo = np.maximum((lo_base + c.lo)[:, None], starts[c.row])
+    c_hi = np.minimum((hi_base + c.hi)[:, None], ends[c.row])
     hit = np.where(c_lo <= c_hi, c_lo, np.inf).min(axis=1)
     heads = np.flatnonzero(np.r_[True, c.row[1:] != c.row[:-1]])  # each particle's pairs are one run
     out[c.row[heads]] = np.minimum.reduceat(hit, heads)
