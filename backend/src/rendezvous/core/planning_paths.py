@@ -230,20 +230,33 @@ def contacts(seg: Segments, whale: FloatArray, whale_v: FloatArray, radius_m: fl
     disc -= a * c  # quarter discriminant
     moving = a > 1e-12
     ok = np.where(moving, disc >= 0.0, c <= 0.0)
-    ri, si = np.nonzero(ok)  # the few (particle, segment) pairs that come within the radius (row-major order)
-    a_, b_, q_, m_ = a[ri, si], hb[ri, si], disc[ri, si], moving[ri, si]
-    safe_a = np.where(m_, a_, 1.0)
-    sq = np.sqrt(np.maximum(q_, 0.0))
-    lo = np.maximum(np.where(m_, (-b_ - sq) / safe_a, 0.0), 0.0)
-    hi = np.minimum(np.where(m_, (-b_ + sq) / safe_a, np.inf), seg.dur[si])
+    # the in-range interval within each segment, for every pair at once (dense beats gathering the many pairs)
+    np.copyto(a, 1.0, where=~moving)
+    np.maximum(disc, 0.0, out=disc)
+    sq = np.sqrt(disc, out=disc)
+    np.negative(hb, out=hb)
+    lo = hb - sq
+    lo /= a
+    np.copyto(lo, 0.0, where=~moving)
+    np.maximum(lo, 0.0, out=lo)
+    hi = np.add(hb, sq, out=hb)
+    hi /= a
+    np.copyto(hi, np.inf, where=~moving)
+    np.minimum(hi, seg.dur[None, :], out=hi)
     keep = lo <= hi
-    ri, si, lo, hi = ri[keep], si[keep], lo[keep], hi[keep]
-    # merge the intervals of one particle over consecutive segments that meet (an orbit's chords): the earliest
-    # contact in any window is the same, and later steps handle a few times fewer intervals
-    joins = (ri[1:] == ri[:-1]) & (si[1:] == si[:-1] + 1) & (hi[:-1] == seg.dur[si[:-1]]) & (lo[1:] == 0.0)
-    head = np.flatnonzero(np.r_[True, ~joins]) if ri.size else np.zeros(0, dtype=np.intp)
-    tail = np.r_[head[1:] - 1, ri.size - 1] if ri.size else head
-    return Contacts(n, ri[head], seg.t0[si[head]], lo[head], seg.t0[si[tail]], hi[tail])
+    keep &= ok
+    # one interval per particle and run of consecutive segments it stays in range over (an orbit's chords): the
+    # earliest contact in any window is the same, and later steps handle a few times fewer intervals
+    joins = keep[:, 1:] & keep[:, :-1]
+    joins &= hi[:, :-1] == seg.dur[None, :-1]
+    joins &= lo[:, 1:] == 0.0
+    head = keep.copy()
+    head[:, 1:] &= ~joins
+    tail = keep
+    tail[:, :-1] &= ~joins
+    h, t = np.flatnonzero(head), np.flatnonzero(tail)
+    s_n = seg.t0.size
+    return Contacts(n, h // s_n, seg.t0[h % s_n], lo.ravel()[h], seg.t0[t % s_n], hi.ravel()[t])
 
 
 def earliest_contact(c: Contacts, starts: FloatArray, ends: FloatArray, launch: FloatArray | None = None) -> FloatArray:
