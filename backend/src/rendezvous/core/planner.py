@@ -109,7 +109,7 @@ class _Rollout:
         self.gidx = {g.id: j for j, g in enumerate(groups)}
         self.base = [self._base_tours(j) for j in range(len(groups))]
         self._free_cache: dict[int, tuple[FloatArray, FloatArray, FloatArray]] = {}
-        self._contacts_cache: dict[tuple[int, int], Contacts] = {}
+        self._contacts_cache: dict[tuple[int, int], tuple[NDArray[np.bool_], Contacts | None]] = {}
 
     def _planning_reserve(self) -> PlannerParams:
         return replace(self.p, reserve_s=self.p.reserve_s + slack_s(self.p))
@@ -177,7 +177,7 @@ class _Rollout:
                 first[live] = launch
             # a relaunch flies the tour on a belief as fresh as today's: the geometry does not depend on the
             # launch time, so it is computed once per tour and decision (_tour_contacts); only the windows shift
-            c = self._tour_contacts(j, i % len(tours)).subset(r - j * b.m)
+            c = self._tour_contacts(j, i % len(tours), r - j * b.m)
             hit = earliest_contact(c, b.starts[r], b.ends[r], launch)
             met[live] = hit
             launches[live] += 1.0
@@ -187,15 +187,23 @@ class _Rollout:
             ready[live] = launch[miss] + flight + p.swap_s
         return met, launches, first
 
-    def _tour_contacts(self, j: int, i: int) -> Contacts:
-        """Where base tour i of group j comes within the radius of each of the group's particles (cached)."""
-        if (j, i) not in self._contacts_cache:
-            rows = slice(j * self.b.m, (j + 1) * self.b.m)
+    def _tour_contacts(self, j: int, i: int, rows: IntArray) -> Contacts:
+        """Where base tour i of group j comes within the radius of the group's particles `rows` (increasing, the
+        group's own numbering). Cached per tour; later relaunches are computed only for the particles asked for,
+        being needed by few (those the earlier flights missed)."""
+        m = self.b.m
+        done, have = self._contacts_cache.get((j, i), (np.zeros(m, dtype=bool), None))
+        # the first flight is asked for by nearly every particle: all at once
+        missing = np.arange(m) if i == 0 and not done.any() else rows[~done[rows]]
+        if missing.size:
+            at = j * m + missing
             seg = self.base[j][i][0]
-            self._contacts_cache[j, i] = contacts(
-                seg, self.b.whale[rows], self.b.whale_v[rows], self.p.rendezvous_radius_m
-            )
-        return self._contacts_cache[j, i]
+            new = contacts(seg, self.b.whale[at], self.b.whale_v[at], self.p.rendezvous_radius_m).renumbered(missing, m)
+            have = new if have is None else have.union(new)
+            done[missing] = True
+            self._contacts_cache[j, i] = (done, have)
+        assert have is not None
+        return have.subset(rows)
 
     def _free(self, j: int) -> tuple[FloatArray, FloatArray, FloatArray]:
         """The base chain of group j with no readiness constraint, computed once per decision: any alternative

@@ -201,6 +201,26 @@ class Contacts:
         keep = new >= 0
         return Contacts(rows.size, new[keep], self.lo_t0[keep], self.lo[keep], self.hi_t0[keep], self.hi[keep])
 
+    def union(self, other: Contacts) -> Contacts:
+        """The contacts of two disjoint sets of particles of the same N, in particle order."""
+        order = np.argsort(np.concatenate([self.row, other.row]), kind="stable")  # keeps each particle's order
+
+        def cat(a: NDArray[np.generic], b: NDArray[np.generic]) -> NDArray[np.generic]:
+            return np.concatenate([a, b])[order]
+
+        return Contacts(
+            self.n,
+            cat(self.row, other.row),
+            cat(self.lo_t0, other.lo_t0),
+            cat(self.lo, other.lo),
+            cat(self.hi_t0, other.hi_t0),
+            cat(self.hi, other.hi),
+        )
+
+    def renumbered(self, rows: IntArray, n: int) -> Contacts:
+        """These contacts, computed for particles `rows` (increasing) of a set of n, numbered in that set."""
+        return Contacts(n, rows[self.row], self.lo_t0, self.lo, self.hi_t0, self.hi)
+
 
 def contacts(seg: Segments, whale: FloatArray, whale_v: FloatArray, radius_m: float) -> Contacts:
     """The in-range intervals of path `seg` and N whale particles: whale (N, 2) at the launch (m), drifting at
