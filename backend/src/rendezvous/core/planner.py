@@ -107,7 +107,8 @@ class _Rollout:
             (g.id, i): (c.east, c.north) for g in groups for i, c in enumerate(g.candidates)
         }
         self.gidx = {g.id: j for j, g in enumerate(groups)}
-        self.base = [self._base_tours(j) for j in range(len(groups))]
+        self._tours: dict[tuple[int, int], tuple[Segments, float, float]] = {}
+        self._orders: dict[int, list[TargetKey]] = {}
         self._free_cache: dict[int, tuple[FloatArray, FloatArray, FloatArray]] = {}
         self._contacts_cache: dict[tuple[int, int], tuple[NDArray[np.bool_], Contacts | None]] = {}
 
@@ -137,34 +138,44 @@ class _Rollout:
                     return
         pb.go_home()
 
-    def _base_tours(self, j: int) -> list[tuple[Segments, float, float]]:
-        """Reactive relaunch tours of group j from the boat, one per starting candidate (nearest first, then the
-        next ones): (segments, first arrival s, flight s). Flight i of the base policy flies tour i."""
-        s = self.state
-        still = BoatState(s.boat.east, s.boat.north)
-        home = (s.boat.east, s.boat.north)
-        keys = self._order(home, [k for k in self.keys if k[0] == self.groups[j].id])
-        out = []
-        for i in range(min(len(keys), self.p.base_flights)):
+    def _base_order(self, j: int) -> list[TargetKey]:
+        """Group j's candidates nearest the boat first: base tour i starts at the i-th (cached)."""
+        if j not in self._orders:
+            home = (self.state.boat.east, self.state.boat.north)
+            self._orders[j] = self._order(home, [k for k in self.keys if k[0] == self.groups[j].id])
+        return self._orders[j]
+
+    def _n_tours(self, j: int) -> int:
+        return min(len(self._base_order(j)), self.p.base_flights)
+
+    def _base_tour(self, j: int, i: int) -> tuple[Segments, float, float]:
+        """Reactive relaunch tour i of group j from the boat, starting at its i-th candidate (nearest first), then
+        the next ones: (segments, first arrival s, flight s). Flight i of the base policy flies tour i. Built on
+        first use (later relaunches are needed by few particles) and cached."""
+        if (j, i) not in self._tours:
+            s = self.state
+            still = BoatState(s.boat.east, s.boat.north)
+            home = (s.boat.east, s.boat.north)
+            keys = self._base_order(j)
             pb = PathBuilder(self._planning_reserve(), still, 0.0, home, s.battery_s)
             pb.hover(climb_s(self.p))
             arrival = climb_s(self.p) + math.dist(home, self.pos[keys[i]]) / self.p.speed_mps
             self._tour(pb, [keys[i]], keys[i:] + keys[:i], self.p.loiter_s)
-            out.append((pb.segments(), arrival, pb.t))
-        return out
+            self._tours[j, i] = (pb.segments(), arrival, pb.t)
+        return self._tours[j, i]
 
     def _base_chain(self, j: int, rows: IntArray, ready: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
         """The grounded base policy for rows of group j, ready to launch at `ready` (s): (first contact s or inf,
         flights launched, first launch s or inf)."""
-        b, p, tours = self.b, self.p, self.base[j]
+        b, p, n_tours = self.b, self.p, self._n_tours(j)
         met = np.full(rows.size, np.inf)
         launches = np.zeros(rows.size)
         first = np.full(rows.size, np.inf)
         live = np.arange(rows.size)
         for i in range(p.base_flights):
-            if live.size == 0 or not tours:
+            if live.size == 0 or not n_tours:
                 break
-            bseg, arrival, flight = tours[i % len(tours)]
+            bseg, arrival, flight = self._base_tour(j, i % n_tours)
             r = rows[live]
             lk = np.maximum(ready[live][:, None], b.detect[r])
             ok = lk + arrival < b.ends[r]
@@ -177,7 +188,7 @@ class _Rollout:
                 first[live] = launch
             # a relaunch flies the tour on a belief as fresh as today's: the geometry does not depend on the
             # launch time, so it is computed once per tour and decision (_tour_contacts); only the windows shift
-            c = self._tour_contacts(j, i % len(tours), r - j * b.m)
+            c = self._tour_contacts(j, i % n_tours, r - j * b.m)
             hit = earliest_contact(c, b.starts[r], b.ends[r], launch)
             met[live] = hit
             launches[live] += 1.0
@@ -197,7 +208,7 @@ class _Rollout:
         missing = np.arange(m) if i == 0 and not done.any() else rows[~done[rows]]
         if missing.size:
             at = j * m + missing
-            seg = self.base[j][i][0]
+            seg = self._base_tour(j, i)[0]
             new = contacts(seg, self.b.whale[at], self.b.whale_v[at], self.p.rendezvous_radius_m).renumbered(missing, m)
             have = new if have is None else have.union(new)
             done[missing] = True
