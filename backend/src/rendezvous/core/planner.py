@@ -151,7 +151,7 @@ class _Rollout:
     def _base_tour(self, j: int, i: int) -> tuple[Segments, float, float]:
         """Reactive relaunch tour i of group j from the boat, starting at its i-th candidate (nearest first), then
         the next ones: (segments, first arrival s, flight s). Flight i of the base policy flies tour i. Built on
-        first use (later relaunches are needed by few particles) and cached."""
+        first use and cached."""
         if (j, i) not in self._tours:
             s = self.state
             still = BoatState(s.boat.east, s.boat.north)
@@ -206,14 +206,13 @@ class _Rollout:
         done, have = self._contacts_cache.get((j, i), (np.zeros(m, dtype=bool), None))
         # the first flight is asked for by nearly every particle: all at once
         missing = np.arange(m) if i == 0 and not done.any() else rows[~done[rows]]
-        if missing.size:
+        if missing.size or have is None:
             at = j * m + missing
             seg = self._base_tour(j, i)[0]
             new = contacts(seg, self.b.whale[at], self.b.whale_v[at], self.p.rendezvous_radius_m).renumbered(missing, m)
             have = new if have is None else have.union(new)
             done[missing] = True
             self._contacts_cache[j, i] = (done, have)
-        assert have is not None
         return have.subset(rows)
 
     def _free(self, j: int) -> tuple[FloatArray, FloatArray, FloatArray]:

@@ -205,12 +205,13 @@ class Contacts:
         """The contacts of two disjoint sets of particles of the same N, in particle order."""
         order = np.argsort(np.concatenate([self.row, other.row]), kind="stable")  # keeps each particle's order
 
-        def cat(a: NDArray[np.generic], b: NDArray[np.generic]) -> NDArray[np.generic]:
+        def cat(a: FloatArray, b: FloatArray) -> FloatArray:
             return np.concatenate([a, b])[order]
 
+        row: IntArray = np.concatenate([self.row, other.row])[order]
         return Contacts(
             self.n,
-            cat(self.row, other.row),
+            row,
             cat(self.lo_t0, other.lo_t0),
             cat(self.lo, other.lo),
             cat(self.hi_t0, other.hi_t0),
