@@ -5,7 +5,6 @@ from __future__ import annotations
 import itertools
 from typing import Any
 
-from rendezvous.app import planner_consumer
 from rendezvous.app.pipeline import MemoryLog, Pipeline
 from rendezvous.app.planner_consumer import PlannerConsumer
 from rendezvous.contracts.proposals import Proposal
@@ -75,35 +74,3 @@ def test_surfacing_brings_one_valid_takeoff_proposal_per_ttl() -> None:
 
 def test_deterministic_per_seed() -> None:
     assert _feed(3) == _feed(3)
-
-
-def _airborne_decision_times(remaining: float, at: tuple[float, float], monkeypatch: Any) -> list[float]:
-    times: list[float] = []
-    real = planner_consumer.decide
-
-    def counting(state: Any, *a: Any, **k: Any) -> Any:
-        times.append(state.t)
-        return real(state, *a, **k)
-
-    monkeypatch.setattr(planner_consumer, "decide", counting)
-    pipe = Pipeline(MemoryLog(), [PlannerConsumer(PARAMS, seed=0)])
-    boat, uav = _ll(0.0, 0.0), _ll(*at)
-    for k in range(13):
-        t = 2000.0 + 10.0 * k
-        pipe.submit("boat_fix", t, {"t": t, "lat": boat[1], "lon": boat[0], "sog_mps": 0.0, "cog_deg": 0.0})
-        tel = {"t": t, "lat": uav[1], "lon": uav[0], "alt_m": 30.0, "landed": "in_air", "remaining_flight_s": remaining}
-        pipe.submit("uav_telemetry", t, tel)
-        pipe.submit("belief_snapshot", t, _snapshot(t, "surfaced", 1900.0))
-    return times
-
-
-def test_airborne_decisions_are_spaced_by_the_quiet_interval_until_the_return_point_nears(monkeypatch: Any) -> None:
-    """In flight with nothing new, re-planning every quiet interval is enough; near the battery's return point it
-    is every decision interval (the turn home must not be late)."""
-    quiet = _airborne_decision_times(500.0, (300.0, 100.0), monkeypatch)
-    assert quiet and all(b - a >= PARAMS.quiet_decision_interval_s for a, b in itertools.pairwise(quiet))
-    # over the surfaced whale with 185 s left: the return from 632 m (88 s with the margin and descent) plus reserve and
-    # slack leaves less than a quiet interval, yet flying on is still allowed (and chosen)
-    monkeypatch.undo()
-    tight = _airborne_decision_times(185.0, (600.0, 200.0), monkeypatch)
-    assert len(tight) > len(quiet) and all(b - a == PARAMS.decision_interval_s for a, b in itertools.pairwise(tight))

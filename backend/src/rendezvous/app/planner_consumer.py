@@ -1,10 +1,8 @@
 """The planner in the pipeline: belief snapshots, boat fixes and UAV telemetry in, `proposal` events out.
 
 Deterministic per seed: time comes only from event `t`, randomness from one Generator seeded at construction.
-At most one decision per `decision_interval_s`, and one per `quiet_decision_interval_s` while nothing it reacts to
-changed (`_signature`: a belief's status or candidates, a fresh battery, an orbit completed, the battery's return
-point near); a proposal is emitted only when the decision changes what the UAV should be doing (take off, a new or
-moved target, return), never for "keep going" or "wait".
+At most one decision per `decision_interval_s`; a proposal is emitted only when the decision changes what the UAV
+should be doing (take off, a new or moved target, return), never for "keep going" or "wait".
 """
 
 from __future__ import annotations
@@ -21,7 +19,6 @@ from rendezvous.contracts.proposals import BeliefRef, DecisionKind, Proposal, Pr
 from rendezvous.core import dive_model, safety
 from rendezvous.core.geo import LocalFrame
 from rendezvous.core.planner import PlanDecision, decide, slack_s
-from rendezvous.core.planning_paths import return_s
 from rendezvous.core.planning_types import (
     READY_BATTERY_FRAC,
     BoatState,
@@ -212,34 +209,25 @@ class PlannerConsumer:
             swept=tuple(self.swept),
         )
 
-    def _signature(self, t: float) -> tuple[tuple[str, str], ...] | None:
-        """What a decision reacts to at once, between decisions `quiet_decision_interval_s` apart: the groups,
-        their statuses and candidate counts, and a fresh battery (grounded) or the orbits flown (airborne). None
-        (decide at every interval) when airborne near the battery's return point."""
-        beliefs = (self.snapshot or {}).get("beliefs", [])
-        groups = tuple((str(b.get("id")), f"{b.get('status')}/{len(b.get('candidates') or ())}") for b in beliefs)
-        u = self.uav
-        if not u.airborne:
-            ready = str(u.remaining_s >= READY_BATTERY_FRAC * self.params.flight_time_s)
-            return (("battery", ready), *groups)
-        if self.boat is None:
+    def _signature(self) -> tuple[tuple[str, str], ...] | None:
+        """What a grounded decision reacts to at once: the groups, their statuses and a fresh battery (None when
+        airborne)."""
+        if self.uav.airborne:
             return None
-        p = self.params
-        home = return_s((u.east, u.north), 0.0, BoatState(self.boat[1], self.boat[2], *self.boat_v), p)
-        if u.remaining_s - home - p.reserve_s - slack_s(p) < p.quiet_decision_interval_s + p.decision_interval_s:
-            return None  # the last moment to turn home may come before the next quiet decision
-        return (("orbits flown", str(len(self.visited))), *groups)
+        ready = str(self.uav.remaining_s >= READY_BATTERY_FRAC * self.params.flight_time_s)
+        beliefs = (self.snapshot or {}).get("beliefs", [])
+        return (("battery", ready), *((str(b.get("id")), str(b.get("status"))) for b in beliefs))
 
     def _maybe_decide(self, t: float) -> list[Emission]:
         if t - self.last_decision_t < self.params.decision_interval_s:
             return []
-        sig = self._signature(t)
+        sig = self._signature()
         if (
             sig is not None
             and sig == self.last_sig
             and t - self.last_decision_t < self.params.quiet_decision_interval_s
         ):
-            return []  # nothing surfaced, appeared or was flown since the last decision
+            return []  # grounded and nothing surfaced or appeared since the last decision
         st = self.state(t)
         if st is None:
             return []

@@ -34,8 +34,7 @@ class PlannerParams:
     quiet_decision_interval_s: float = _f(
         30.0,
         "s",
-        "decision spacing while no belief changed status or candidates and, airborne, no orbit was completed and "
-        "the return point is not near (any of these decides at once)",
+        "decision spacing while grounded and no belief changed status (a change decides at once)",
         gt=0.0,
         le=600.0,
     )
