@@ -82,10 +82,12 @@ def test_cached_contacts_of_a_subset_equal_first_contact_with_launch_times() -> 
 
 
 def test_contacts_merge_an_orbits_chords_into_one_interval_per_particle() -> None:
-    """A whale inside the orbit is in range from late on the approach leg over every chord: one interval."""
+    """A whale inside the orbit is in range from late on the approach leg over every chord and a closing hover
+    (at rest relative to the still whale): one interval."""
     pb = PathBuilder(P, BoatState(0.0, 0.0), 0.0, (0.0, 0.0), 1e6)
     pb.fly_to((2000.0, 0.0))
     pb.orbit((2000.0, 100.0), 120.0)
+    pb.hover(30.0)
     seg = pb.segments()
     whale = np.array([[2000.0, 100.0], [2030.0, 80.0], [-5000.0, 0.0]])
     c = contacts(seg, whale, np.zeros((3, 2)), 200.0)

@@ -90,6 +90,8 @@ def run_study(cfg: StudyConfig, workers: int | None = None) -> dict[str, Any]:
     if n == 1:
         runs = [_worker(j) for j in jobs]
     else:
+        import sklearn.mixture  # noqa: F401  (the estimator's; imported once here, not in every forked worker)
+
         with multiprocessing.get_context("fork").Pool(n) as pool:
             runs = pool.map(_worker, jobs, chunksize=1)
     runs.sort(key=lambda r: int(r["run"]))

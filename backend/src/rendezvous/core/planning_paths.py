@@ -250,19 +250,24 @@ def contacts(seg: Segments, whale: FloatArray, whale_v: FloatArray, radius_m: fl
     disc = hb * hb
     disc -= a * c  # quarter discriminant
     moving = a > 1e-12
-    ok = np.where(moving, disc >= 0.0, c <= 0.0)
+    # a pair at rest relative to its whale is in range throughout or never (rare: a hover over a still particle)
+    still = None if moving.all() else ~moving
+    ok = disc >= 0.0 if still is None else np.where(moving, disc >= 0.0, c <= 0.0)
     # the in-range interval within each segment, for every pair at once (dense beats gathering the many pairs)
-    np.copyto(a, 1.0, where=~moving)
+    if still is not None:
+        np.copyto(a, 1.0, where=still)
     np.maximum(disc, 0.0, out=disc)
     sq = np.sqrt(disc, out=disc)
     np.negative(hb, out=hb)
     lo = hb - sq
     lo /= a
-    np.copyto(lo, 0.0, where=~moving)
+    if still is not None:
+        np.copyto(lo, 0.0, where=still)
     np.maximum(lo, 0.0, out=lo)
     hi = np.add(hb, sq, out=hb)
     hi /= a
-    np.copyto(hi, np.inf, where=~moving)
+    if still is not None:
+        np.copyto(hi, np.inf, where=still)
     np.minimum(hi, seg.dur[None, :], out=hi)
     keep = lo <= hi
     keep &= ok
