@@ -92,9 +92,14 @@ def test_observer_sees_boat_track_and_bearing_fans(
     fans = page.evaluate("({...document.querySelector('[data-testid=layer-fans]').dataset})")
     assert int(fans["batches"]) >= 1
     assert int(fans["lines"]) == 2 * int(fans["count"]), "every detection is drawn on both mirror bearings"
-    # No estimator output has been faked: without a beliefs snapshot nothing is drawn.
-    if page.evaluate("document.querySelector('[data-testid=layer-beliefs]').dataset.beliefs") == "0":
-        assert count(page, "beliefs") == 0 and count(page, "particles") == 0
+    # No estimator output has been faked: without a beliefs snapshot nothing is drawn. The three attributes are
+    # read in one evaluation (a snapshot arriving between two reads would change them)
+    snap = page.evaluate(
+        "() => ['beliefs', 'particles'].map((id) => document.querySelector(`[data-testid=layer-${id}]`).dataset)"
+        ".map((d) => [d.beliefs ?? null, Number(d.count || 0)])"
+    )
+    if snap[0][0] == "0":
+        assert snap[0][1] == 0 and snap[1][1] == 0, snap
 
     page.screenshot(path=str(output_dir / "console-observer-landscape.png"))
     assert small_touch_targets(page) == []
