@@ -203,7 +203,9 @@ class _Rollout:
         group's own numbering). Cached per tour; later relaunches are computed only for the particles asked for,
         being needed by few (those the earlier flights missed)."""
         m = self.b.m
-        done, have = self._contacts_cache.get((j, i), (np.zeros(m, dtype=bool), None))
+        if (j, i) not in self._contacts_cache:
+            self._contacts_cache[j, i] = (np.zeros(m, dtype=bool), None)
+        done, have = self._contacts_cache[j, i]
         # the first flight is asked for by nearly every particle: all at once
         missing = np.arange(m) if i == 0 and not done.any() else rows[~done[rows]]
         if missing.size or have is None:
