@@ -115,3 +115,9 @@ def test_exports_parse_back(client: Any) -> None:
     assert f["geometry"]["type"] == "Point" and 0.0 <= f["properties"]["weight"] <= 1.0
     assert client.get("/api/v1/encounters/enc/export").status_code == 422
     assert client.get("/api/v1/encounters/nope/export", params={"type": "boat_fix"}).status_code == 404
+
+
+def test_a_since_seq_beyond_the_store_is_a_client_error(client: Any) -> None:
+    """Found by the OpenAPI fuzzer: 2**63 overflowed SQLite's INTEGER and answered 500."""
+    assert client.get("/api/v1/events", params={"since_seq": 2**63}).status_code == 422
+    assert client.get("/api/v1/events", params={"since_seq": 2**63 - 1}).json()["events"] == []

@@ -18,7 +18,9 @@ router = APIRouter()
 _SCAN_LIMIT = 50_000  # rows read per request at most when a bbox filter drops most of them
 
 TypeQ = Annotated[list[str] | None, Query(max_length=40, description="event type(s), e.g. boat_fix")]
-SinceQ = Annotated[int, Query(ge=0, description="return events with seq > since_seq")]
+SEQ_MAX = 2**63 - 1
+"""Largest seq the store can hold (SQLite INTEGER): a larger since_seq is a 422, not a 500."""
+SinceQ = Annotated[int, Query(ge=0, le=SEQ_MAX, description="return events with seq > since_seq")]
 LimitQ = Annotated[int, Query(ge=1, le=5000, description="page size")]
 EncQ = Annotated[str | None, Query(max_length=128, description="encounter name")]
 TFromQ = Annotated[float | None, Query(allow_inf_nan=False, description="event time >= t_from (s)")]
