@@ -157,7 +157,9 @@ def test_dropped_messages_are_retried_until_acked() -> None:
             records = sink.of(UavCommandRecord)
             retried = [r for r in records if (r.params.get("attempt") or 0) >= 2 or "ACK lost" in (r.reason or "")]
             assert retried, "a 25 % drop rate both ways should have cost at least one ACK"
-            assert not [r for r in records if r.stage in ("timeout", "failed", "denied")]
+            # a step may be refused and recovered (a takeoff re-arms once if lost ACKs outlasted the disarm delay)
+            finals = [r for r in records if r.params.get("final") == "yes"]
+            assert len(finals) == 12 and all(r.stage == "acked" for r in finals)
         finally:
             bridge.close()
 

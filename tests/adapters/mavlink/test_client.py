@@ -127,3 +127,59 @@ def test_latency_both_ways_still_gets_acks() -> None:
             assert link.intervals[33] == 0.1
         finally:
             gs.close()
+
+
+def test_takeoff_rearms_once_when_the_vehicle_disarmed_after_arming(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Lost ACKs can outlast the autopilot's on-deck disarm delay: the takeoff arms again and retries once."""
+    from rendezvous.sim import vehicle_commands
+    from rendezvous.sim.vehicle import SimVehicle
+
+    original = vehicle_commands.HANDLERS[22]
+    calls: list[bool] = []
+
+    def disarm_first(v: SimVehicle, c: vehicle_commands.Command) -> vehicle_commands.Result:
+        if not calls:
+            v.disarm("Disarming: auto disarm")  # the disarm delay ran out before this NAV_TAKEOFF arrived
+        calls.append(v.state.armed)
+        return original(v, c)
+
+    monkeypatch.setitem(vehicle_commands.HANDLERS, 22, disarm_first)
+    with vehicle_thread(14627, "arducopter"):
+        gs = connect(14627, rates_hz={})
+        try:
+            r = gs.takeoff(5.0)
+            assert r.ok and calls == [False, True]
+            stages = [(e.step, e.stage) for e in r.steps if e.stage != "sent"]
+            assert stages == [
+                ("mode GUIDED", "acked"),
+                ("arm", "acked"),
+                ("takeoff", "denied"),
+                ("arm", "acked"),
+                ("takeoff", "acked"),
+            ]
+            assert gs.wait_for(lambda v: (v.alt_m or 0) > 4.0, 6.0)
+        finally:
+            gs.close()
+
+
+def test_takeoff_does_not_rearm_twice(monkeypatch: pytest.MonkeyPatch) -> None:
+    from rendezvous.sim import vehicle_commands
+    from rendezvous.sim.vehicle import SimVehicle
+
+    original = vehicle_commands.HANDLERS[22]
+    calls: list[int] = []
+
+    def always_disarm(v: SimVehicle, c: vehicle_commands.Command) -> vehicle_commands.Result:
+        v.disarm("Disarming: auto disarm")
+        calls.append(1)
+        return original(v, c)
+
+    monkeypatch.setitem(vehicle_commands.HANDLERS, 22, always_disarm)
+    with vehicle_thread(14628, "arducopter"):
+        gs = connect(14628, rates_hz={})
+        try:
+            r = gs.takeoff(5.0)
+            assert not r.ok and r.stage == "denied" and len(calls) == 2
+            assert (r.reason or "").startswith("takeoff: TEMPORARILY_REJECTED")
+        finally:
+            gs.close()

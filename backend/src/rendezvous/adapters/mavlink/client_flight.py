@@ -7,7 +7,8 @@ land = LAND; stop = BRAKE.
 PX4: takeoff = (AUTO.LOITER if the mode cannot arm), arm, NAV_TAKEOFF (altitude AMSL); goto =
 DO_REPOSITION as COMMAND_INT in GLOBAL_INT (AMSL) with the change-mode flag; orbit = DO_ORBIT as
 COMMAND_INT; rtl = NAV_RETURN_TO_LAUNCH; land = NAV_LAND; stop = AUTO.LOITER (hold).
-Both: set_home = DO_SET_HOME as COMMAND_INT with the boat's position (home follows the boat).
+Both: set_home = DO_SET_HOME as COMMAND_INT with the boat's position (home follows the boat); a takeoff
+refused as TEMPORARILY_REJECTED (as after an on-deck auto-disarm) arms again and is repeated once.
 Altitudes given to these functions are metres above home unless named `_amsl`.
 """
 
@@ -26,6 +27,7 @@ if TYPE_CHECKING:
 CMD_NAV_RTL, CMD_NAV_LAND, CMD_NAV_TAKEOFF, CMD_DO_ORBIT = 20, 21, 22, 34
 CMD_DO_SET_HOME, CMD_DO_REPOSITION = 179, 192
 FRAME_GLOBAL_INT, FRAME_GLOBAL_RELATIVE_ALT_INT = 5, 6
+TEMP_REJECTED = 1  # MAV_RESULT_TEMPORARILY_REJECTED
 PX4_ARMABLE = {"MANUAL", "ALTCTL", "POSCTL", "AUTO.LOITER", "AUTO.TAKEOFF", "STABILIZED", "ACRO"}
 ARRIVED_M, ARRIVED_ALT_M = 3.0, 2.0
 EARTH_R = 6378137.0
@@ -88,6 +90,15 @@ def takeoff(gs: GroundStation, alt_m: float, on_step: StepCallback | None) -> Ac
             return _chain(done, r)
         done.append(r)
     last = gs.command(CMD_NAV_TAKEOFF, params, step="takeoff", done=climbing, on_step=on_step)
+    if last.result == TEMP_REJECTED:
+        # Lost ACKs can spend the autopilot's disarm delay (10 s on deck) between arm and takeoff, and it
+        # disarms: arm once more and repeat the takeoff, once.
+        done.append(last)
+        again = gs.arm(on_step)
+        if not again.ok:
+            return _chain(done, again)
+        done.append(again)
+        last = gs.command(CMD_NAV_TAKEOFF, params, step="takeoff", done=climbing, on_step=on_step)
     return _chain(done, last)
 
 
