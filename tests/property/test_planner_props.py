@@ -9,6 +9,7 @@ within the remaining flight time.
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -72,3 +73,33 @@ def test_no_proposed_flight_eats_into_the_reserve(sp: tuple[PlanningState, Plann
     target = safety.Target(float(lat), float(lon), p.cruise_alt_m, p.orbit_radius_m, 0.0)
     need = safety.mission_time_s(target, uav, boat, limits) + p.reserve_s
     assert need <= s.uav.remaining_s
+
+
+@settings(max_examples=300, deadline=None, derandomize=True)
+@given(
+    coord,
+    coord,
+    st.floats(-6.0, 6.0),
+    st.floats(-6.0, 6.0),
+    near,
+    near,
+    st.floats(0.0, 900.0),
+    st.floats(1.0, 200.0),
+    st.floats(0.0, 400.0),
+)
+def test_an_orbit_the_battery_surely_covers_is_the_orbit_checked_chord_by_chord(
+    bx: float, by: float, ve: float, vn: float, cx: float, cy: float, battery: float, dur: float, offset: float
+) -> None:
+    """The shortcut that skips the per-chord return check (`_orbit_fits`) only fires when every chord passes it."""
+    from rendezvous.core.planning_paths import PathBuilder
+
+    p = PlannerParams(n_particles=10, flight_time_s=900.0)
+    pb = PathBuilder(p, BoatState(bx, by, ve, vn), 0.0, (bx, by), battery, t_offset=offset)
+    if not pb.fly_to((bx + cx + p.orbit_radius_m, by + cy)) or not pb._orbit_fits((bx + cx, by + cy), dur):
+        return
+    checked = PathBuilder(p, pb.boat, pb.t0, pb.pos, battery, t_offset=offset, used_s=pb.used_s)
+    checked._orbit_fits = lambda center, d: False  # type: ignore[method-assign]
+    pb.orbit((bx + cx, by + cy), dur)
+    checked.orbit((bx + cx, by + cy), dur)
+    assert checked.durs == pb.durs[-len(checked.durs) :] and checked.p0s == pb.p0s[-len(checked.p0s) :]
+    assert sum(checked.durs) == pytest.approx(dur, abs=1e-6)

@@ -136,15 +136,29 @@ class PathBuilder:
         step = 2.0 * math.pi / self.params.orbit_chords
         chord_s = 2.0 * r * math.sin(step / 2.0) / self.params.speed_mps
         left = dur
+        sure = self._orbit_fits(center, dur)
         while left > 1e-6:
             frac = min(1.0, left / chord_s)
             ang -= step * frac  # clockwise seen from above in ENU
             end = (center[0] + r * math.cos(ang), center[1] + r * math.sin(ang))
-            if not self._feasible(end, chord_s * frac):
+            if not sure and not self._feasible(end, chord_s * frac):
                 break
             self._add(end, chord_s * frac)
             left -= chord_s * frac
         return True
+
+    def _orbit_fits(self, center: Point, dur: float) -> bool:
+        """True when every chord of a dur-second orbit about center, starting now, certainly passes `_feasible`:
+        the battery left after the whole orbit covers the slowest return from anywhere on the circle (pursuit
+        from range r0 takes at most r0 / (speed - boat speed); the boat moves at most its speed times dur)."""
+        p, boat = self.params, self.boat
+        u = math.hypot(boat.v_east, boat.v_north)
+        if p.speed_mps <= u * 1.05:
+            return False
+        bx, by = boat_at(boat, self.t_offset + self.t)
+        r0 = math.hypot(center[0] - bx, center[1] - by) + p.orbit_radius_m + u * (dur + 1.0) + 1.0
+        worst = (1.0 + p.return_margin) * r0 / (p.speed_mps - u) + p.cruise_alt_m / p.descent_mps
+        return self.battery_s - self.used_s - dur - 1e-3 >= worst + p.reserve_s
 
     def go_home(self) -> float:
         """Fly onto the moving boat and land; returns the landing time (s, path time)."""
