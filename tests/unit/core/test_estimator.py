@@ -38,6 +38,7 @@ def run(
     silent: tuple[float, float] | None = None,
     extra: Callable[[Estimator, float], None] | None = None,
     params: EstimatorParams | None = None,
+    det_std: float = 1.0,
 ) -> tuple[Estimator, list[tuple[str, dict]]]:
     est = Estimator(params or EstimatorParams(), np.random.default_rng(seed))
     rng = np.random.default_rng(100 + seed)
@@ -56,7 +57,7 @@ def run(
                 w = whale(float(td)) - p
                 brg = np.degrees(np.arctan2(w[0], w[1]))
                 axis = abs((brg - h + 180.0) % 360.0 - 180.0) + noise_deg * rng.standard_normal()
-                dets.append((float(td), float(np.clip(axis, 0, 180)), 1.0, None))
+                dets.append((float(td), float(np.clip(axis, 0, 180)), det_std, None))
             p, h = array_pose(t)
             alon, alat = FRAME.to_lonlat(p[0], p[1])
             events += est.on_batch(t, float(alon), float(alat), h, dets)
@@ -99,6 +100,25 @@ def test_before_the_turn_the_belief_stays_bimodal() -> None:
     b = est.snapshot(550.0)["beliefs"][0]
     assert len(b["candidates"]) == 2
     assert all(0.3 < c["weight"] < 0.7 for c in b["candidates"])
+
+
+def test_bearings_each_noisier_than_the_start_limit_still_start_a_belief_together() -> None:
+    """Five 12-degree bearings per batch agree on the axis angle to about 5.4 deg (their mean), within the start
+    limit of 10 deg with the 5 deg batch-common error; each alone (hypot(5, 12) = 13 deg) is not."""
+    est, events = run(followed, noise_deg=12.0, det_std=12.0)
+    assert any(ty == "belief_status" and p["event"] == "created" for ty, p in events)
+    assert best_error(est, 1500.0, followed) < 250.0
+
+
+def test_a_lone_noisy_bearing_starts_nothing() -> None:
+    est = Estimator(EstimatorParams(), np.random.default_rng(0))
+    for k in range(1, 40):
+        t = float(k * 10)
+        b = boat_path(t)
+        est.on_boat_fix(t, *map(float, FRAME.to_lonlat(b[0], b[1])))
+        p, h = array_pose(t)
+        est.on_batch(t, *map(float, FRAME.to_lonlat(p[0], p[1])), h, [(t - 1.0, 60.0, 12.0, None)])
+    assert est.snapshot(400.0, particles=False)["beliefs"] == []
 
 
 def test_silence_then_surfaced_then_vocal_again() -> None:

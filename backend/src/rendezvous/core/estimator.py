@@ -294,8 +294,10 @@ class Estimator:
         b.cloud = new
 
     def _start_ok(self, c: Cluster) -> bool:
-        """A cluster may start a belief when a single one of its bearings is good to ``start_max_sigma_deg``."""
-        return float(np.hypot(self.p.bearing_sys_deg, c.member_sigma_deg)) <= self.p.start_max_sigma_deg
+        """A cluster may start a belief when it knows its axis angle to within ``start_max_sigma_deg``: the std of
+        its mean (members' random errors averaged) combined with the batch-common error. Judging each member
+        instead would never start a belief where every bearing is noisier than that, however many agree."""
+        return float(np.hypot(self.p.bearing_sys_deg, c.sigma_deg)) <= self.p.start_max_sigma_deg
 
     def _new_belief(self, c: Cluster) -> Emitted:
         self._serial += 1
