@@ -210,3 +210,20 @@ def test_executor_runs_live_proposals_once_and_never_expired_or_superseded(tmp_p
     assert not ex.execute(101.0, _proposal("c", 100.0), (0.0, 0.0), (0.0, 0.0))  # superseded by b
     assert ex.counts == {"received": 3, "executed": 1, "expired": 1, "superseded": 1, "refused": 0, "invalid": 0}
     assert uav.flights() == 1
+
+
+def test_memo_frame_gives_the_frames_very_numbers() -> None:
+    from rendezvous.core.geo import LocalFrame
+    from rendezvous.sim import memo_frame
+    from rendezvous.sim.memo_frame import MemoFrame
+
+    plain, memo = LocalFrame(-61.4, 15.3), MemoFrame(-61.4, 15.3)
+    rng = np.random.default_rng(5)
+    pts = [tuple(map(float, p)) for p in rng.uniform(-5000.0, 5000.0, (memo_frame.MEMO_SIZE + 50, 2))]
+    for e, n in pts + pts[:10] + pts[-10:]:  # misses, a refill after the table filled, and hits
+        assert tuple(map(float, memo.to_lonlat(e, n))) == tuple(map(float, plain.to_lonlat(e, n)))
+        lo, la = map(float, plain.to_lonlat(e, n))
+        assert tuple(map(float, memo.to_enu(lo, la))) == tuple(map(float, plain.to_enu(lo, la)))
+    assert len(memo._ll) <= memo_frame.MEMO_SIZE
+    arr = rng.uniform(-100.0, 100.0, (3, 2))
+    np.testing.assert_array_equal(memo.to_lonlat(arr[:, 0], arr[:, 1]), plain.to_lonlat(arr[:, 0], arr[:, 1]))

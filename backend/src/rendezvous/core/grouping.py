@@ -65,7 +65,6 @@ class Cluster:
     bearings: tuple[float, float]
     amplitude_db: float | None
     n: int
-    member_sigma_deg: float = 0.0
 
 
 def _summarise(d: Detections, idx: NDArray[np.intp]) -> Cluster:
@@ -97,7 +96,6 @@ def _summarise(d: Detections, idx: NDArray[np.intp]) -> Cluster:
         bearings=((heading + axis) % 360.0, (heading - axis) % 360.0),
         amplitude_db=float(np.mean(amps)) if amps.size else None,
         n=int(idx.size),
-        member_sigma_deg=float(np.sqrt(np.mean(d.sigma[idx] ** 2))),
     )
 
 

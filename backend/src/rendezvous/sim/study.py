@@ -22,6 +22,7 @@ from rendezvous.app.pipeline_types import Consumer, StoredEvent
 from rendezvous.core.geo import LocalFrame
 from rendezvous.sim.boat import Boat, BoatConfig
 from rendezvous.sim.flight import FlightExecutor, UavModel
+from rendezvous.sim.memo_frame import MemoFrame
 from rendezvous.sim.sensors import ArrayConfig, TowedArray, VhfConfig, vhf_aoa
 from rendezvous.sim.study_config import StudyConfig, run_seed
 from rendezvous.sim.whale import WhaleTruth
@@ -88,7 +89,7 @@ class _Run:
         self.first_end, self.end_t, _ = whale.study_windows(cfg.first_surfacing)
         self.start_t = float(math.floor(self.first_end + rng.uniform(0.0, cfg.start_window_s)))
         lon0, lat0 = whale.position(self.start_t)
-        self.frame = LocalFrame(float(lon0), float(lat0))
+        self.frame: LocalFrame = MemoFrame(float(lon0), float(lat0))
         self._grid0: float = 0.0
         self._grid: np.ndarray[Any, np.dtype[np.float64]] | None = None
         self._tabulate()
