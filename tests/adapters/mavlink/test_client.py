@@ -183,3 +183,30 @@ def test_takeoff_does_not_rearm_twice(monkeypatch: pytest.MonkeyPatch) -> None:
             assert (r.reason or "").startswith("takeoff: TEMPORARILY_REJECTED")
         finally:
             gs.close()
+
+
+def test_takeoff_does_not_rearm_after_a_takeover(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The pilot switched to LOITER and disarmed between arm and takeoff: the refusal stands, nothing re-arms."""
+    from rendezvous.sim import vehicle_commands
+    from rendezvous.sim.vehicle import SimVehicle
+
+    original = vehicle_commands.HANDLERS[22]
+    calls: list[int] = []
+
+    def taken_over(v: SimVehicle, c: vehicle_commands.Command) -> vehicle_commands.Result:
+        v.state.custom_mode = v.mode_number("LOITER")
+        v.set_nav_for_mode()
+        v.disarm("Disarmed by pilot")
+        calls.append(1)
+        return original(v, c)
+
+    monkeypatch.setitem(vehicle_commands.HANDLERS, 22, taken_over)
+    with vehicle_thread(14629, "arducopter"):
+        gs = connect(14629, rates_hz={})
+        try:
+            r = gs.takeoff(5.0)
+            assert not r.ok and len(calls) == 1
+            time.sleep(1.0)
+            assert gs.snapshot().armed is False and gs.snapshot().mode == "LOITER"
+        finally:
+            gs.close()

@@ -8,7 +8,8 @@ PX4: takeoff = (AUTO.LOITER if the mode cannot arm), arm, NAV_TAKEOFF (altitude 
 DO_REPOSITION as COMMAND_INT in GLOBAL_INT (AMSL) with the change-mode flag; orbit = DO_ORBIT as
 COMMAND_INT; rtl = NAV_RETURN_TO_LAUNCH; land = NAV_LAND; stop = AUTO.LOITER (hold).
 Both: set_home = DO_SET_HOME as COMMAND_INT with the boat's position (home follows the boat); a takeoff
-refused as TEMPORARILY_REJECTED (as after an on-deck auto-disarm) arms again and is repeated once.
+refused as TEMPORARILY_REJECTED (as after an on-deck auto-disarm) arms again and is repeated once, unless the
+mode changed meanwhile (a takeover).
 Altitudes given to these functions are metres above home unless named `_amsl`.
 """
 
@@ -28,6 +29,7 @@ CMD_NAV_RTL, CMD_NAV_LAND, CMD_NAV_TAKEOFF, CMD_DO_ORBIT = 20, 21, 22, 34
 CMD_DO_SET_HOME, CMD_DO_REPOSITION = 179, 192
 FRAME_GLOBAL_INT, FRAME_GLOBAL_RELATIVE_ALT_INT = 5, 6
 TEMP_REJECTED = 1  # MAV_RESULT_TEMPORARILY_REJECTED
+HEARTBEAT_WAIT_S = 2.5  # two heartbeats at the usual 1 Hz
 PX4_ARMABLE = {"MANUAL", "ALTCTL", "POSCTL", "AUTO.LOITER", "AUTO.TAKEOFF", "STABILIZED", "ACRO"}
 ARRIVED_M, ARRIVED_ALT_M = 3.0, 2.0
 EARTH_R = 6378137.0
@@ -90,7 +92,7 @@ def takeoff(gs: GroundStation, alt_m: float, on_step: StepCallback | None) -> Ac
             return _chain(done, r)
         done.append(r)
     last = gs.command(CMD_NAV_TAKEOFF, params, step="takeoff", done=climbing, on_step=on_step)
-    if last.result == TEMP_REJECTED:
+    if last.result == TEMP_REJECTED and _disarmed_in_our_mode(gs):
         # Lost ACKs can spend the autopilot's disarm delay (10 s on deck) between arm and takeoff, and it
         # disarms: arm once more and repeat the takeoff, once.
         done.append(last)
@@ -100,6 +102,16 @@ def takeoff(gs: GroundStation, alt_m: float, on_step: StepCallback | None) -> Ac
         done.append(again)
         last = gs.command(CMD_NAV_TAKEOFF, params, step="takeoff", done=climbing, on_step=on_step)
     return _chain(done, last)
+
+
+def _disarmed_in_our_mode(gs: GroundStation) -> bool:
+    """After a refused takeoff: a heartbeat newer than the refusal shows the vehicle disarmed and still in a mode
+    this takeoff set. A mode changed meanwhile is an operator (or a failsafe) taking over, never undone from here;
+    no fresh heartbeat within HEARTBEAT_WAIT_S means no retry either."""
+    since = gs.clock()
+    fresh = gs.wait_for(lambda v: (v.last_heartbeat_t or -math.inf) > since, HEARTBEAT_WAIT_S)
+    view = gs.snapshot()
+    return fresh and view.armed is False and view.mode in gs.expected_modes
 
 
 def _reposition(
