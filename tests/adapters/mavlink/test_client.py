@@ -4,11 +4,14 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 
 import pytest
 from tests.adapters.mavlink.inproc import on_loop, vehicle_thread
 
 from rendezvous.adapters.mavlink.client import GroundStation
+from rendezvous.sim import vehicle_commands
+from rendezvous.sim.vehicle import SimVehicle
 
 
 def connect(port: int, **kw: object) -> GroundStation:
@@ -129,21 +132,29 @@ def test_latency_both_ways_still_gets_acks() -> None:
             gs.close()
 
 
-def test_takeoff_rearms_once_when_the_vehicle_disarmed_after_arming(monkeypatch: pytest.MonkeyPatch) -> None:
-    """Lost ACKs can outlast the autopilot's on-deck disarm delay: the takeoff arms again and retries once."""
-    from rendezvous.sim import vehicle_commands
-    from rendezvous.sim.vehicle import SimVehicle
-
+def _before_takeoff(monkeypatch: pytest.MonkeyPatch, act: Callable[[SimVehicle, int], None]) -> list[bool]:
+    """Run act(vehicle, k) as the k-th NAV_TAKEOFF (0, 1, ...) reaches the vehicle, before it is handled; returns
+    the list of whether the vehicle was armed then, one entry per NAV_TAKEOFF."""
     original = vehicle_commands.HANDLERS[22]
-    calls: list[bool] = []
+    armed: list[bool] = []
 
-    def disarm_first(v: SimVehicle, c: vehicle_commands.Command) -> vehicle_commands.Result:
-        if not calls:
-            v.disarm("Disarming: auto disarm")  # the disarm delay ran out before this NAV_TAKEOFF arrived
-        calls.append(v.state.armed)
+    def handler(v: SimVehicle, c: vehicle_commands.Command) -> vehicle_commands.Result:
+        act(v, len(armed))
+        armed.append(v.state.armed)
         return original(v, c)
 
-    monkeypatch.setitem(vehicle_commands.HANDLERS, 22, disarm_first)
+    monkeypatch.setitem(vehicle_commands.HANDLERS, 22, handler)
+    return armed
+
+
+def test_takeoff_rearms_once_when_the_vehicle_disarmed_after_arming(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Lost ACKs can outlast the autopilot's on-deck disarm delay: the takeoff arms again and retries once."""
+
+    def disarm_first(v: SimVehicle, k: int) -> None:
+        if k == 0:
+            v.disarm("Disarming: auto disarm")  # the disarm delay ran out before this NAV_TAKEOFF arrived
+
+    calls = _before_takeoff(monkeypatch, disarm_first)
     with vehicle_thread(14627, "arducopter"):
         gs = connect(14627, rates_hz={})
         try:
@@ -163,18 +174,7 @@ def test_takeoff_rearms_once_when_the_vehicle_disarmed_after_arming(monkeypatch:
 
 
 def test_takeoff_does_not_rearm_twice(monkeypatch: pytest.MonkeyPatch) -> None:
-    from rendezvous.sim import vehicle_commands
-    from rendezvous.sim.vehicle import SimVehicle
-
-    original = vehicle_commands.HANDLERS[22]
-    calls: list[int] = []
-
-    def always_disarm(v: SimVehicle, c: vehicle_commands.Command) -> vehicle_commands.Result:
-        v.disarm("Disarming: auto disarm")
-        calls.append(1)
-        return original(v, c)
-
-    monkeypatch.setitem(vehicle_commands.HANDLERS, 22, always_disarm)
+    calls = _before_takeoff(monkeypatch, lambda v, k: v.disarm("Disarming: auto disarm"))
     with vehicle_thread(14628, "arducopter"):
         gs = connect(14628, rates_hz={})
         try:
@@ -187,20 +187,13 @@ def test_takeoff_does_not_rearm_twice(monkeypatch: pytest.MonkeyPatch) -> None:
 
 def test_takeoff_does_not_rearm_after_a_takeover(monkeypatch: pytest.MonkeyPatch) -> None:
     """The pilot switched to LOITER and disarmed between arm and takeoff: the refusal stands, nothing re-arms."""
-    from rendezvous.sim import vehicle_commands
-    from rendezvous.sim.vehicle import SimVehicle
 
-    original = vehicle_commands.HANDLERS[22]
-    calls: list[int] = []
-
-    def taken_over(v: SimVehicle, c: vehicle_commands.Command) -> vehicle_commands.Result:
+    def taken_over(v: SimVehicle, k: int) -> None:
         v.state.custom_mode = v.mode_number("LOITER")
         v.set_nav_for_mode()
         v.disarm("Disarmed by pilot")
-        calls.append(1)
-        return original(v, c)
 
-    monkeypatch.setitem(vehicle_commands.HANDLERS, 22, taken_over)
+    calls = _before_takeoff(monkeypatch, taken_over)
     with vehicle_thread(14629, "arducopter"):
         gs = connect(14629, rates_hz={})
         try:
