@@ -41,7 +41,7 @@ def dive_clock(
     """The dive clock of one snapshot belief at snapshot time `t` (seconds)."""
     status = str(belief.get("status", "vocal"))
     phase, since, basis = dive_model.phase_start(
-        status, belief.get("status_since_t"), belief.get("last_match_t"), t, last_seen_t
+        status, belief.get("status_since_t"), belief.get("last_match_t"), t, last_seen_t, belief.get("dive_since_t")
     )
     elapsed = max(t - since, 0.0)
     w = dive_model.next_surfacing_window(phase, elapsed, params, STEP_S)

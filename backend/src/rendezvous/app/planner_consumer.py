@@ -164,7 +164,12 @@ class PlannerConsumer:
             if not cands:
                 continue
             phase, since, _ = dive_model.phase_start(
-                str(b.get("status", "vocal")), b.get("status_since_t"), b.get("last_match_t"), t, self.last_seen_t
+                str(b.get("status", "vocal")),
+                b.get("status_since_t"),
+                b.get("last_match_t"),
+                t,
+                self.last_seen_t,
+                b.get("dive_since_t"),
             )
             out.append(Group(str(b.get("id", f"g{len(out)}")), phase, max(t - since, 0.0), tuple(cands)))
         return tuple(out)

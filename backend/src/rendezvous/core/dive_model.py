@@ -82,15 +82,23 @@ SEEN_DIVING_WINDOW_S = 900.0
 
 
 def phase_start(
-    status: str, status_since_t: float | None, last_match_t: float | None, t: float, last_seen_t: float | None
+    status: str,
+    status_since_t: float | None,
+    last_match_t: float | None,
+    t: float,
+    last_seen_t: float | None,
+    dive_since_t: float | None = None,
 ) -> tuple[Phase, float, str]:
-    """(phase, start time s, basis) of a snapshot belief at time t: a vocal group's dive began when its clicks did,
-    or at the crew's sighting when that came at most `SEEN_DIVING_WINDOW_S` before; a silent one has been at the
-    surface since its clicks stopped (the earlier of its status change and its last match). Basis: "clicks_began",
-    "seen_diving" or "clicks_stopped"."""
+    """(phase, start time s, basis) of a snapshot belief at time t: a vocal group's dive began when its clicks did
+    (the estimator's ``dive_since_t`` when the snapshot has it: pauses and re-acquisitions do not restart a dive;
+    else when it became vocal), or at the crew's sighting when that came at most `SEEN_DIVING_WINDOW_S` before; a
+    silent one has been at the surface since its clicks stopped (the earlier of its status change and its last
+    match). Basis: "clicks_began", "seen_diving" or "clicks_stopped"."""
     phase = phase_of_status(status)
     since = float(status_since_t) if status_since_t is not None else t
     if phase == "dive":
+        if dive_since_t is not None:
+            since = min(since, float(dive_since_t))
         if last_seen_t is not None and 0.0 <= since - last_seen_t <= SEEN_DIVING_WINDOW_S:
             return phase, last_seen_t, "seen_diving"
         return phase, since, "clicks_began"

@@ -98,7 +98,9 @@ class Estimator:
         if b.state.status == "vocal":
             return m
         sd = max(m.rel_sd, self.p.silent_speed_sd_mps)
-        return bf.Motion(sd, m.rel_tau, m.max_speed, m.range_median, m.keep_tau, m.max_step, m.follow)
+        return bf.Motion(
+            sd, max(m.rel_tau, self.p.silent_tau_s), m.max_speed, m.range_median, m.keep_tau, m.max_step, m.follow
+        )
 
     def _predict(self, b: Belief, t: float) -> None:
         if t <= b.cloud.t:
@@ -148,6 +150,7 @@ class Estimator:
             elif c.n >= self.p.min_cluster_detections and ci not in gated and self._start_ok(c):
                 out += self._new_belief(c)
             self.clusters.append(self._cluster_view(c, self.beliefs[bi] if bi is not None else None))
+        self._carry_dive_starts(matched, feasible)
         out += self.on_clock(t)
         return out
 
@@ -174,6 +177,19 @@ class Estimator:
                 b.shadowed_since = None
             elif b.shadowed_since is None:
                 b.shadowed_since = t
+
+    def _carry_dive_starts(self, matched: dict[int, int], feasible: np.ndarray) -> None:
+        """A diving belief left unmatched while a cluster inside its gate went to another belief is the same group
+        tracked twice: after the matches, the belief that took the cluster keeps the earlier dive start."""
+        winners = set(matched.values())
+        for j, b in enumerate(self.beliefs[: feasible.shape[1]]):  # beliefs started in this batch come after
+            start = b.state.dive_since_t
+            if j in winners or b.state.status == "surfaced" or start is None:
+                continue
+            for ci, wi in matched.items():
+                w = self.beliefs[wi].state
+                if bool(feasible[ci, j]) and (w.dive_since_t is None or start < w.dive_since_t):
+                    w.dive_since_t = start
 
     def _associate(self, clusters: list[Cluster]) -> tuple[dict[int, int], set[int], np.ndarray]:
         """Hungarian matching; also the clusters inside a vocal belief's gate (never used to start a belief)."""
@@ -313,11 +329,28 @@ class Estimator:
             self.p.range_prior_log_sd,
             self.p.relative_speed_sd_mps,
         )
-        state = StatusState("vocal", c.t, c.t, c.t)
+        state = StatusState("vocal", c.t, c.t, c.t, dive_since_t=self._dive_in_progress(c.t))
         self.beliefs.append(Belief(self._serial, cloud, self._motion(), state, c.t, amplitude_db=c.amplitude_db))
         if self.p.confirm_matches <= 1:
             return self._publish(self.beliefs[-1], max(c.t, self.t))
         return []
+
+    def _dive_in_progress(self, t: float) -> float:
+        """When the dive of a group first heard at t began, as far as the array knows: the earliest dive start of
+        the beliefs still diving (vocal, or silent but not judged surfaced), else t.
+
+        A belief that starts while others are still diving most often re-acquires the same animals (a lost mirror
+        side, a fragment that took the clusters); the group's dive clock must not restart then, or the planner takes
+        a whale 40 min into its dive for one just down. For a second group heard mid-dive this is still the best
+        bound the array has (it dived no later than it was heard; it is timed like the group it swims with), and the
+        error is cheap: an early surfacing forecast costs a flight and a battery swap, a late one a missed surfacing.
+        """
+        starts = [
+            b.state.dive_since_t
+            for b in self.beliefs
+            if b.state.status != "surfaced" and b.state.dive_since_t is not None
+        ]
+        return min([t, *starts])
 
     def _publish(self, b: Belief, t: float) -> Emitted:
         self._published += 1
@@ -482,6 +515,7 @@ class Estimator:
                 "status": b.state.status,
                 "candidates": self._candidates(b),
                 "status_since_t": b.state.since_t,
+                "dive_since_t": b.state.dive_since_t,
                 "last_match_t": b.state.last_match_t,
                 "resolved": not b.cloud.paired,
                 "amplitude_db": None if b.amplitude_db is None else round(b.amplitude_db, 2),

@@ -47,12 +47,17 @@ class StatusState:
     last_match_t: float
     vocal_since_t: float
     last_vhf_t: float | None = None
+    dive_since_t: float | None = None
+    """When the group's current dive began: its clicks after a surfacing (a pause in clicking does not restart it);
+    None before any click. The estimator may set it earlier for a belief that continues another (see there)."""
 
 
 def on_acoustic_match(s: StatusState, t: float) -> bool:
     """A cluster matched at t; returns True when the status changed."""
     if s.status != "vocal":
         s.vocal_since_t = t
+    if s.status == "surfaced" or s.dive_since_t is None:
+        s.dive_since_t = t
     s.last_match_t = max(s.last_match_t, t)
     return _set(s, "vocal", t)
 
