@@ -113,3 +113,13 @@ def test_live_view_computes_clocks_lazily_with_its_params() -> None:
     first = view.dive_clocks()
     assert first is view.dive_clocks()  # cached per snapshot
     assert first[0]["t"] == 1490.0
+
+
+def test_the_estimators_dive_start_outlives_the_belief_status() -> None:
+    """A belief re-acquired (or started) mid-dive became vocal at 3000 s, but its dive began at 1000 s."""
+    b = {"id": "g5", "status": "vocal", "status_since_t": 3000.0, "dive_since_t": 1000.0}
+    clock = dive_clock(b, 3100.0)
+    assert clock["since_t"] == 1000.0 and clock["elapsed_s"] == 2100.0 and clock["basis"] == "clicks_began"
+    assert dive_clock({**b, "dive_since_t": None}, 3100.0)["since_t"] == 3000.0  # older snapshots: status time
+    silent = {**b, "status": "silent", "last_match_t": 3050.0}
+    assert dive_clock(silent, 3100.0)["since_t"] == 3000.0  # at the surface: since the clicks stopped

@@ -215,6 +215,36 @@ def test_the_same_group_tracked_twice_loses_its_duplicate() -> None:
     assert best_error(est, 600.0, followed) < 150.0
 
 
+def test_a_group_re_acquired_mid_dive_keeps_the_dive_start() -> None:
+    """A belief started while another is still diving takes the other's dive start: its dive clock does not
+    restart (a fragment of the same group); and the duplicate's winner keeps the earlier start too."""
+
+    def clone(est: Estimator, t: float) -> None:
+        if t == 300.0:  # the same group, tracked again from a later start
+            twin = copy.deepcopy(est.beliefs[0])
+            twin.id, twin.key = "g9", 99
+            twin.state.dive_since_t = 300.0
+            est.beliefs.append(twin)
+
+    est, _ = run(followed, t_end=600.0, extra=clone)
+    (b,) = est.snapshot(600.0, particles=False)["beliefs"]
+    assert b["dive_since_t"] == 6.0  # the first cluster (mean time of the first batch's bearings)
+    assert est._dive_in_progress(600.0) == 6.0
+    # the twin that takes the cluster from the original inherits its start (whichever of the two survives above)
+    est.beliefs.append(copy.deepcopy(est.beliefs[0]))
+    est.beliefs[1].state.dive_since_t = 590.0
+    est._carry_dive_starts({0: 1}, np.ones((1, 2), dtype=bool))
+    assert est.beliefs[1].state.dive_since_t == 6.0
+
+
+def test_after_a_surfacing_a_new_dive_starts_at_its_first_clicks() -> None:
+    est, _ = run(followed, silent=(300.0, 700.0), t_end=900.0)
+    (b,) = est.snapshot(900.0, particles=False)["beliefs"]
+    assert b["status"] == "vocal" and 700.0 < b["dive_since_t"] <= 720.0
+    est.beliefs[0].state.status = "surfaced"
+    assert est._dive_in_progress(950.0) == 950.0  # nobody is diving: a group heard now dived now
+
+
 def test_maneuver_advice_every_interval() -> None:
     est, _ = run(followed, t_end=120.0)
     first = est.advice_due(120.0)

@@ -30,3 +30,17 @@ def test_pluggable_dive_model() -> None:
     s = StatusState("vocal", 0.0, 0.0, 0.0)
     on_time(s, 10_000.0, 60.0, _Never(), 0.5)
     assert s.status == "silent"
+
+
+def test_a_pause_keeps_the_dive_start_and_a_surfacing_restarts_it() -> None:
+    s = StatusState("vocal", 0.0, 0.0, 0.0)
+    model = SilenceThreshold(180.0)
+    on_acoustic_match(s, 0.0)
+    assert s.dive_since_t == 0.0
+    on_time(s, 100.0, 60.0, model, 0.5)  # a 100 s pause: silent, not surfaced
+    on_acoustic_match(s, 110.0)
+    assert s.status == "vocal" and s.vocal_since_t == 110.0 and s.dive_since_t == 0.0
+    on_time(s, 400.0, 60.0, model, 0.5)  # a surfacing
+    assert s.status == "surfaced"
+    on_acoustic_match(s, 900.0)
+    assert s.dive_since_t == 900.0
