@@ -23,6 +23,7 @@ from rendezvous.core.grouping import Cluster, Detections, group_batch
 from rendezvous.core.maneuver import BeliefView, advise, amplitudes_agree, heading_changed, mirror_to_eliminate
 from rendezvous.core.matching import NEW_GROUP_COST, amplitude_cost, assign, pair_cost
 from rendezvous.core.surfacing import DiveModel, SilenceThreshold, StatusState, on_acoustic_match, on_time, on_vhf_match
+from rendezvous.core.vhf_fix import HeldBearing, cross_fix
 
 __all__ = ["Belief", "Estimator", "EstimatorParams"]
 
@@ -61,6 +62,7 @@ class Estimator:
         self._serial = 0
         self._tags: dict[float, set[int]] = {}  # tag frequency (MHz) -> keys of the beliefs it was matched to
         self._published = 0
+        self._vhf_held: list[HeldBearing] = []  # VHF bearings no belief explained, waiting for one that crosses
         self._next_advice_t: float | None = None
 
     # ------------------------------------------------------------------ frame and geometry
@@ -395,6 +397,7 @@ class Estimator:
         origin = self._enu(lon, lat)
         sigma = max(std, self.p.vhf_std_floor_deg)
         out: Emitted = []
+        explained = False
         for b in self.beliefs:
             self._predict(b, t)
             fits = False
@@ -405,6 +408,7 @@ class Estimator:
                 fits = fits or err <= width
             if not fits:
                 continue
+            explained = True
             bf.update_bearing(b.cloud, origin, bearing, sigma, self.p.outlier_prob)
             bf.maybe_resample(b.cloud, self.rng, self.p.ess_fraction, self.p.resolve_weight)
             if freq_mhz is not None:
@@ -413,7 +417,60 @@ class Estimator:
             on_vhf_match(b.state, t)
             if b.id is not None and before != b.state.status:
                 out.append(self._status_event(b, before, t, "VHF AOA matched"))
+        if not explained:
+            out += self._vhf_unexplained(
+                HeldBearing(t, origin, bearing, sigma, None if freq_mhz is None else round(freq_mhz, 3))
+            )
         return out + self.on_clock(t)
+
+    def _vhf_unexplained(self, v: HeldBearing) -> Emitted:
+        """A VHF bearing outside every belief's gate (core/vhf_fix.py). Held; once one crosses a held one, the tagged
+        whale is placed there: the beliefs carrying that tag (else the only published belief not clicking) move to
+        it, keeping their identity and dive clock, or a new belief starts. A placed belief is a world position, like a
+        sighting (no coupling to the boat, no station keeping)."""
+        self._vhf_held = [h for h in self._vhf_held if v.t - h.t <= self.p.vhf_pair_s]
+        n = self.p.n_particles
+        pos = cross_fix(self.rng, n, v, self._vhf_held, self.p.vhf_max_range_m, self.p.sighted_speed_sd_mps)
+        if pos is None:
+            self._vhf_held.append(v)
+            return []
+        self._vhf_held = [h for h in self._vhf_held if h.tag != v.tag]
+        keys = self._tags.get(v.tag, set()) if v.tag is not None else set()
+        targets = [b for b in self.beliefs if b.key in keys and b.id is not None]
+        if not targets:
+            quiet = [b for b in self.beliefs if b.id is not None and b.state.status != "vocal"]
+            targets = quiet if len(quiet) == 1 else []
+        out: Emitted = []
+        if not targets:
+            self._serial += 1
+            targets = [
+                Belief(
+                    self._serial,
+                    self._placed(pos, v.t),
+                    self._sighted_motion(),
+                    StatusState("surfaced", v.t, v.t, v.t),
+                    v.t,
+                    n_matches=self.p.confirm_matches,
+                )
+            ]
+            self.beliefs.append(targets[0])
+            out += self._publish(targets[0], v.t)
+        else:
+            for b in targets:
+                b.cloud, b.motion = self._placed(pos, v.t), self._sighted_motion()
+                before = b.state.status
+                on_vhf_match(b.state, v.t)
+                if before != b.state.status:
+                    out.append(self._status_event(b, before, v.t, "VHF AOA fix away from it"))
+        if v.tag is not None:
+            self._tags.setdefault(v.tag, set()).update(b.key for b in targets)
+        return out
+
+    def _placed(self, pos: np.ndarray, t: float) -> bf.Cloud:
+        """A resolved cloud at given positions (ENU m), with the sighted model's world velocities."""
+        n = pos.shape[0]
+        vel = self.p.sighted_speed_sd_mps * self.rng.standard_normal((n, 2))
+        return bf.Cloud(pos.copy(), vel, np.zeros(n), np.zeros(n, np.int8), t, False)
 
     def on_tag_pulse(self, t: float, freq_mhz: float) -> Emitted:
         """The mast receiver heard tag `freq_mhz` (tags transmit only at the surface): a surfacing cue.
@@ -451,9 +508,7 @@ class Estimator:
         n = self.p.n_particles
         r = range_m * np.exp(range_sd_frac * rng.standard_normal(n))
         br = np.radians(bearing + bearing_sd * rng.standard_normal(n))
-        pos = boat[None, :] + r[:, None] * np.stack([np.sin(br), np.cos(br)], axis=1)
-        vel = self.p.sighted_speed_sd_mps * rng.standard_normal((n, 2))
-        cloud = bf.Cloud(pos, vel, np.zeros(n), np.zeros(n, np.int8), t, False)
+        cloud = self._placed(boat[None, :] + r[:, None] * np.stack([np.sin(br), np.cos(br)], axis=1), t)
         self._serial += 1
         b = Belief(
             self._serial,

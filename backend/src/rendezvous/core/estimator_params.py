@@ -185,6 +185,20 @@ class EstimatorParams:
     )
     vhf_gate_deg: float = _f(30.0, "deg", "largest VHF bearing difference for a match (plus 2 std)", gt=0.0, le=180.0)
     vhf_std_floor_deg: float = _f(3.0, "deg", "smallest std trusted for a VHF bearing", gt=0.0, le=45.0)
+    vhf_max_range_m: float = _f(
+        2000.0,
+        "m",
+        "farthest a tag is heard (100 mW fish tracker): how far along a bearing the whale may be",
+        gt=0.0,
+        le=20_000.0,
+    )
+    vhf_pair_s: float = _f(
+        180.0,
+        "s",
+        "a VHF bearing no belief explains waits this long for a second that crosses it (one alone may be an outlier)",
+        gt=0.0,
+        le=3600.0,
+    )
     display_particles: int = _f(200, "", "particles per belief in a snapshot, for display", ge=0, le=5000)
 
     def replace(self, **changes: Any) -> EstimatorParams:

@@ -1,0 +1,76 @@
+"""VHF bearings that no belief explains: two that cross place a tagged whale the array has lost.
+
+A VHF AOA outside every belief's gate says a tagged whale is at the surface somewhere along that bearing, out to the
+tag's detection range, and that the belief meant to be it is wrong. One such bearing may also be an outlier
+(multipath, a wrong lobe of the yaw profile), so it is only held. A second one of the same tag within ``pair_s``
+whose ray crosses a held one (within both bearings' errors, widened by how far a whale swims in between) places the
+whale: particles along the new ray, weighted by the held bearing and resampled.
+
+Pure: positions in local ENU metres, compass degrees, seconds; randomness only from the Generator passed in.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+FloatArray = NDArray[np.float64]
+
+MIN_RANGE_M = 10.0
+"""Nearest range (m) along a ray: the receiver is never on top of the tag it hears."""
+
+
+@dataclass(frozen=True, slots=True)
+class HeldBearing:
+    """An unexplained VHF bearing: time (s), receiver position (ENU m), bearing and std (deg), tag (MHz or None)."""
+
+    t: float
+    origin: FloatArray
+    bearing_deg: float
+    sigma_deg: float
+    tag: float | None
+
+
+def ray_points(
+    rng: np.random.Generator, n: int, origin: FloatArray, bearing_deg: float, sigma_deg: float, max_range_m: float
+) -> FloatArray:
+    """n positions (ENU m) along a bearing: ranges uniform out to ``max_range_m``, bearing errors Gaussian."""
+    r = rng.uniform(MIN_RANGE_M, max(max_range_m, 2.0 * MIN_RANGE_M), n)
+    br = np.radians(bearing_deg + sigma_deg * rng.standard_normal(n))
+    return np.asarray(origin[None, :] + r[:, None] * np.stack([np.sin(br), np.cos(br)], axis=1), dtype=np.float64)
+
+
+def _fit(pos: FloatArray, held: HeldBearing, t: float, swim_mps: float) -> tuple[FloatArray, float]:
+    """Log-likelihood of positions under a held bearing (std widened by a swim of ``swim_mps`` since it was
+    taken), and the smallest error in stds."""
+    d = pos - held.origin[None, :]
+    r = np.maximum(np.hypot(d[:, 0], d[:, 1]), 1.0)
+    err = (np.degrees(np.arctan2(d[:, 0], d[:, 1])) - held.bearing_deg + 180.0) % 360.0 - 180.0
+    sigma = np.hypot(held.sigma_deg, np.degrees(swim_mps * max(t - held.t, 0.0) / r))
+    z = err / sigma
+    return np.asarray(-0.5 * z * z - np.log(sigma), dtype=np.float64), float(np.min(np.abs(z)))
+
+
+def cross_fix(
+    rng: np.random.Generator,
+    n: int,
+    new: HeldBearing,
+    held: list[HeldBearing],
+    max_range_m: float,
+    swim_mps: float,
+    max_z: float = 2.0,
+) -> FloatArray | None:
+    """n positions (ENU m) of the whale both ``new`` and the latest crossing held bearing of its tag point at, or
+    None when no held bearing crosses it within ``max_z`` stds."""
+    pos = ray_points(rng, n, new.origin, new.bearing_deg, new.sigma_deg, max_range_m)
+    for h in sorted(held, key=lambda h: -h.t):
+        if h.tag != new.tag:
+            continue
+        ll, best = _fit(pos, h, new.t, swim_mps)
+        if best > max_z:
+            continue
+        w = np.exp(ll - np.max(ll))
+        return np.asarray(pos[rng.choice(n, size=n, p=w / np.sum(w))], dtype=np.float64)
+    return None
