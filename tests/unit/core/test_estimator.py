@@ -245,6 +245,48 @@ def test_after_a_surfacing_a_new_dive_starts_at_its_first_clicks() -> None:
     assert est._dive_in_progress(950.0) == 950.0  # nobody is diving: a group heard now dived now
 
 
+def _vhf_toward(est: Estimator, t: float, origin: tuple[float, float], target: tuple[float, float]) -> list:
+    lon, lat = FRAME.to_lonlat(*origin)
+    brg = float(np.degrees(np.arctan2(target[0] - origin[0], target[1] - origin[1])) % 360.0)
+    return est.on_vhf(t, float(lon), float(lat), brg, 2.0, 148.7)
+
+
+def _top(est: Estimator, t: float) -> tuple[str, str, np.ndarray]:
+    (b,) = est.snapshot(t, particles=False)["beliefs"]
+    c = b["candidates"][0]
+    return b["id"], b["status"], np.array(FRAME.to_enu(c["lon"], c["lat"]))
+
+
+def test_vhf_bearings_that_cross_away_from_the_tagged_belief_move_it() -> None:
+    """The tagged group's belief is 500 m off: one bearing elsewhere is held (it may be an outlier); a second that
+    crosses it moves the belief there, same id."""
+    est = Estimator(EstimatorParams(), np.random.default_rng(0))
+    lon, lat = FRAME.to_lonlat(0.0, 0.0)
+    est.on_boat_fix(0.0, float(lon), float(lat))
+    est.on_last_seen(0.0, float(lon), float(lat), 300.0, 0.0, 0.1, 2.0)  # believed 300 m north
+    _vhf_toward(est, 10.0, (0.0, 0.0), (0.0, 300.0))  # tags it
+    whale = (500.0, 400.0)
+    _vhf_toward(est, 50.0, (0.0, 0.0), whale)
+    gid, status, p = _top(est, 50.0)
+    assert gid == "g1" and status == "surfaced" and float(np.hypot(*(p - np.array([0.0, 300.0])))) < 60.0
+    _vhf_toward(est, 90.0, (500.0, 0.0), whale)  # 59 deg off the belief, outside the gate
+    gid, status, p = _top(est, 90.0)
+    assert gid == "g1" and status == "surfaced" and float(np.hypot(*(p - np.array(whale)))) < 60.0
+    _vhf_toward(est, 130.0, (900.0, 0.0), whale)  # the next bearing fits the moved belief and sharpens it
+    assert float(np.hypot(*(_top(est, 130.0)[2] - np.array(whale)))) < 40.0
+
+
+def test_crossing_vhf_bearings_with_no_belief_start_one() -> None:
+    est = Estimator(EstimatorParams(), np.random.default_rng(0))
+    lon, lat = FRAME.to_lonlat(0.0, 0.0)
+    est.on_boat_fix(0.0, float(lon), float(lat))
+    assert _vhf_toward(est, 10.0, (0.0, 0.0), (300.0, 600.0)) == []
+    events = _vhf_toward(est, 50.0, (700.0, 0.0), (300.0, 600.0))
+    assert [p["event"] for ty, p in events if ty == "belief_status"] == ["created"]
+    _, status, p = _top(est, 50.0)
+    assert status == "surfaced" and float(np.hypot(*(p - np.array([300.0, 600.0])))) < 60.0
+
+
 def test_maneuver_advice_every_interval() -> None:
     est, _ = run(followed, t_end=120.0)
     first = est.advice_due(120.0)

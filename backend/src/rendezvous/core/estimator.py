@@ -100,9 +100,7 @@ class Estimator:
         if b.state.status == "vocal":
             return m
         sd = max(m.rel_sd, self.p.silent_speed_sd_mps)
-        return bf.Motion(
-            sd, max(m.rel_tau, self.p.silent_tau_s), m.max_speed, m.range_median, m.keep_tau, m.max_step, m.follow
-        )
+        return bf.Motion(sd, m.rel_tau, m.max_speed, m.range_median, m.keep_tau, m.max_step, m.follow)
 
     def _predict(self, b: Belief, t: float) -> None:
         if t <= b.cloud.t:

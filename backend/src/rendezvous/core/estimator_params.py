@@ -97,13 +97,6 @@ class EstimatorParams:
         gt=0.0,
         le=5.0,
     )
-    silent_tau_s: float = _f(
-        40.0,
-        "s",
-        "correlation time of that relative velocity while silent (a surfaced whale swims on; the crew may not follow)",
-        gt=0.0,
-        le=1e5,
-    )
     reopen_outlier: float = _f(
         0.2,
         "",

@@ -1,0 +1,42 @@
+"""Placing a tagged whale from two crossing VHF bearings that no belief explained (core/vhf_fix.py)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from rendezvous.core.vhf_fix import HeldBearing, cross_fix, ray_points
+
+WHALE = np.array([400.0, 300.0])
+
+
+def toward(origin: tuple[float, float], t: float, tag: float | None = 148.7, off_deg: float = 0.0) -> HeldBearing:
+    o = np.array(origin)
+    d = WHALE - o
+    return HeldBearing(t, o, float(np.degrees(np.arctan2(d[0], d[1])) % 360.0) + off_deg, 3.0, tag)
+
+
+def test_points_lie_along_the_bearing_out_to_the_range() -> None:
+    pts = ray_points(np.random.default_rng(0), 2000, np.zeros(2), 90.0, 1.0, 2000.0)
+    r = np.hypot(pts[:, 0], pts[:, 1])
+    assert 10.0 <= r.min() and r.max() <= 2000.0 and abs(float(np.median(r)) - 1000.0) < 60.0
+    assert abs(float(np.median(np.degrees(np.arctan2(pts[:, 0], pts[:, 1])))) - 90.0) < 0.2
+
+
+def test_two_crossing_bearings_place_the_whale() -> None:
+    """Bearings 3 deg good from two points 800 m apart (they cross at ~106 deg, 500 m out): a fix to ~50 m."""
+    pos = cross_fix(np.random.default_rng(1), 4000, toward((800.0, 0.0), 40.0), [toward((0.0, 0.0), 0.0)], 2000.0, 0.7)
+    assert pos is not None
+    assert float(np.hypot(*(np.mean(pos, axis=0) - WHALE))) < 50.0
+    assert float(np.sqrt(np.sum(np.var(pos, axis=0)))) < 120.0
+    # nearly the same place twice: the bearing is confirmed, the range stays as open as the ray
+    ray = cross_fix(np.random.default_rng(1), 4000, toward((10.0, 0.0), 40.0), [toward((0.0, 0.0), 0.0)], 2000.0, 0.7)
+    assert ray is not None and float(np.ptp(np.hypot(ray[:, 0], ray[:, 1]))) > 1000.0
+
+
+def test_a_bearing_that_crosses_nothing_held_places_nothing() -> None:
+    rng = np.random.default_rng(2)
+    away = toward((0.0, 0.0), 0.0, off_deg=180.0)  # points away from where the second one looks
+    assert cross_fix(rng, 2000, toward((0.0, -200.0), 40.0), [away], 2000.0, 0.7) is None
+    other_tag = toward((0.0, 0.0), 0.0, tag=150.1)
+    assert cross_fix(rng, 2000, toward((0.0, -200.0), 40.0), [other_tag], 2000.0, 0.7) is None
+    assert cross_fix(rng, 2000, toward((0.0, -200.0), 40.0), [], 2000.0, 0.7) is None
