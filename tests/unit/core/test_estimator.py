@@ -245,6 +245,29 @@ def test_after_a_surfacing_a_new_dive_starts_at_its_first_clicks() -> None:
     assert est._dive_in_progress(950.0) == 950.0  # nobody is diving: a group heard now dived now
 
 
+def test_a_silence_whose_clicks_went_to_a_new_belief_is_not_a_surfacing() -> None:
+    """The group's clicks go to a belief started during its silence: it stays silent (no false surfacing) while that
+    one clicks, and may be judged surfaced once it stops."""
+
+    def fragment(est: Estimator, t: float) -> None:
+        if t == 340.0:  # the group is silent by now (no clicks since 260 s)
+            twin = copy.deepcopy(est.beliefs[0])
+            twin.id, twin.key = "g9", 99
+            twin.state.status, twin.continues = "vocal", frozenset({est.beliefs[0].key})
+            est.beliefs.append(twin)
+        for b in est.beliefs:
+            if b.key == 99:
+                b.state.last_match_t = t  # it keeps clicking
+
+    est, events = run(followed, silent=(260.0, 2000.0), t_end=800.0, extra=fragment)
+    (a,) = [b for b in est.beliefs if b.key != 99]
+    assert a.state.status == "silent"  # 540 s of silence: a surfacing after 180 s, were it not explained
+    assert not any(p.get("status") == "surfaced" for ty, p in events if ty == "belief_status")
+    est.on_clock(900.0)  # the fragment falls silent too
+    est.on_clock(910.0)
+    assert a.state.status == "surfaced"
+
+
 def _vhf_toward(est: Estimator, t: float, origin: tuple[float, float], target: tuple[float, float]) -> list:
     lon, lat = FRAME.to_lonlat(*origin)
     brg = float(np.degrees(np.arctan2(target[0] - origin[0], target[1] - origin[1])) % 360.0)
