@@ -7,8 +7,8 @@ recorded, as after a field day). Then, against that server:
 
 1. API: the requests the replay view makes to open it (timeline, then every page of the drawable event types),
    best of 3;
-2. browser: Debian's Chromium (Playwright) opens `#replay?e=<name>` after login, until the view says it is ready
-   (`data-state=ready`), best of 3.
+2. browser: Debian's Chromium (Playwright, with the browser tests' launch flags: nothing leaves the machine) opens
+   `#replay?e=<name>` after login, until the view says it is ready (`data-state=ready`), best of 3.
 
 Reported as encounter hours opened per second of load and events per second (no target in targets.md; a crew
 should not wait long for a day's encounter). Writes bench/results/replay.json.
@@ -27,6 +27,8 @@ from typing import Any
 
 import httpx
 from tests.app.server_fixtures import TOKENS, auth
+from tests.e2e.conftest import CHROMIUM, CHROMIUM_ARGS, Server
+from tests.e2e.test_console import login
 from tests.integration.server_process import BIN, ServerProcess
 
 from common import write_result
@@ -38,7 +40,6 @@ PREFIX = "2023-11-22_trace2"  # the longest shared trace with a boat track
 NAME = "rp"
 FRAME_TYPES = ["boat_fix", "acoustic_aoa_batch", "uav_telemetry", "proposal", "proposal_resolution"]  # replay/api.ts
 PAGE = 5000
-CHROMIUM = "/usr/bin/chromium"
 FLIGHT_S, EVERY_S, TELEMETRY_HZ = 600.0, 1500.0, 2.0
 
 
@@ -129,14 +130,12 @@ def browser_load(server: ServerProcess, runs: int) -> list[float]:
 
     out = []
     with sync_playwright() as pw:
-        browser = pw.chromium.launch(executable_path=CHROMIUM, args=["--headless", "--no-sandbox", "--disable-gpu"])
+        browser = pw.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS)
+        site = Server(server.base, TOKENS["observer"], TOKENS["operator"])
         try:
             for _ in range(runs):
                 page = browser.new_page(viewport={"width": 1280, "height": 800})
-                page.goto(server.base + "/")
-                page.get_by_test_id("login-form").wait_for(state="visible")
-                page.get_by_test_id("login-token").fill(TOKENS["observer"])
-                page.get_by_test_id("login-submit").click()
+                login(page, site, TOKENS["observer"])
                 page.get_by_test_id("replay-open").wait_for(state="visible")
                 t0 = time.perf_counter()
                 page.evaluate(f"() => {{ location.hash = '#replay?e={NAME}'; }}")

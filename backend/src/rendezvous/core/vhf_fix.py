@@ -16,6 +16,9 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from rendezvous.core.angles import angle_diff
+from rendezvous.core.geo import bearing_deg, destination
+
 FloatArray = NDArray[np.float64]
 
 MIN_RANGE_M = 10.0
@@ -34,12 +37,12 @@ class HeldBearing:
 
 
 def ray_points(
-    rng: np.random.Generator, n: int, origin: FloatArray, bearing_deg: float, sigma_deg: float, max_range_m: float
+    rng: np.random.Generator, n: int, origin: FloatArray, bearing: float, sigma_deg: float, max_range_m: float
 ) -> FloatArray:
     """n positions (ENU m) along a bearing: ranges uniform out to ``max_range_m``, bearing errors Gaussian."""
     r = rng.uniform(MIN_RANGE_M, max(max_range_m, 2.0 * MIN_RANGE_M), n)
-    br = np.radians(bearing_deg + sigma_deg * rng.standard_normal(n))
-    return np.asarray(origin[None, :] + r[:, None] * np.stack([np.sin(br), np.cos(br)], axis=1), dtype=np.float64)
+    e, north = destination(origin[0], origin[1], bearing + sigma_deg * rng.standard_normal(n), r)
+    return np.stack([e, north], axis=1)
 
 
 def _fit(pos: FloatArray, held: HeldBearing, t: float, swim_mps: float) -> tuple[FloatArray, float]:
@@ -47,7 +50,7 @@ def _fit(pos: FloatArray, held: HeldBearing, t: float, swim_mps: float) -> tuple
     taken), and the smallest error in stds."""
     d = pos - held.origin[None, :]
     r = np.maximum(np.hypot(d[:, 0], d[:, 1]), 1.0)
-    err = (np.degrees(np.arctan2(d[:, 0], d[:, 1])) - held.bearing_deg + 180.0) % 360.0 - 180.0
+    err = angle_diff(bearing_deg(d[:, 0], d[:, 1]), held.bearing_deg)
     sigma = np.hypot(held.sigma_deg, np.degrees(swim_mps * max(t - held.t, 0.0) / r))
     z = err / sigma
     return np.asarray(-0.5 * z * z - np.log(sigma), dtype=np.float64), float(np.min(np.abs(z)))
