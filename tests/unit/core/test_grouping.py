@@ -74,3 +74,33 @@ def test_one_component_bic_in_closed_form_equals_sklearns() -> None:
             warnings.simplefilter("ignore", ConvergenceWarning)
             g = GaussianMixture(1, reg_covar=reg, means_init=[[float(np.median(x))]]).fit(x.reshape(-1, 1))
         assert one_component_bic(x, reg) == pytest.approx(g.bic(x.reshape(-1, 1)), rel=1e-12)
+
+
+def test_the_fit_is_the_full_covariance_k_means_fit_it_replaced() -> None:
+    """1-D data: the "diag" / "random_from_data" fit labels every batch as the "full" / "k-means++" one did."""
+    import warnings
+
+    from sklearn.mixture import GaussianMixture
+
+    rng = np.random.default_rng(7)
+    for _ in range(20):
+        x = np.concatenate([rng.normal(rng.uniform(10, 80), 5, 6), rng.normal(rng.uniform(90, 170), 8, 7)])
+        best_bic, best = one_component_bic(x, 25.0), np.zeros(x.size, dtype=np.intp)
+        for n in (2, 3):
+            means = np.quantile(x, (np.arange(n) + 0.5) / n).reshape(-1, 1)
+            g = GaussianMixture(
+                n,
+                covariance_type="full",
+                max_iter=30,
+                reg_covar=25.0,
+                means_init=means,
+                init_params="k-means++",
+                random_state=0,
+            )
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                g.fit(x.reshape(-1, 1))
+            if g.bic(x.reshape(-1, 1)) < best_bic - 1e-9:
+                best_bic, best = float(g.bic(x.reshape(-1, 1))), g.predict(x.reshape(-1, 1))
+        _, ref = np.unique(best, return_inverse=True)
+        assert np.array_equal(choose_components(x, 3, 30, 25.0), ref)
