@@ -339,3 +339,40 @@ def test_missing_zero_or_huge_std_do_not_crash(bad: list) -> None:
     for t in (10.0, 20.0, 30.0):
         est.on_batch(t, float(lon), float(lat), 0.0, [(t - 1.0, *bad[0][1:])] * 3)
     assert isinstance(est.snapshot(30.0)["beliefs"], list)
+
+
+def _batch_at(est: Estimator, t: float, axes: list[float]) -> list[tuple[str, dict]]:
+    """One batch at t: four bearings at each axis angle offset (deg) from the followed whale's true one."""
+    p, h = array_pose(t)
+    w = followed(t) - p
+    true = abs((np.degrees(np.arctan2(w[0], w[1])) - h + 180.0) % 360.0 - 180.0)
+    dets = [(t - 6.0 + 2.0 * k, float(np.clip(true + off, 0.0, 180.0)), 1.0, None) for off in axes for k in range(4)]
+    lon, lat = FRAME.to_lonlat(p[0], p[1])
+    return est.on_batch(t, float(lon), float(lat), h, dets)
+
+
+def test_a_cluster_its_unheard_belief_explains_worse_than_a_new_group_starts_one() -> None:
+    """Inside the gate of a vocal belief that hears nothing else in the batch, but costlier than a new group: the
+    cluster starts a tentative belief instead of being lost (it may be another group, or this one moved on)."""
+    est, _ = run(followed, t_end=300.0)
+    assert len(est.beliefs) == 1
+    gate = EstimatorParams().gate_deg
+    _batch_at(est, 305.0, [gate])
+    assert len(est.beliefs) == 2 and est.beliefs[1].id is None
+
+
+def test_a_second_cluster_of_a_group_heard_in_the_same_batch_starts_nothing() -> None:
+    est, _ = run(followed, t_end=300.0)
+    _batch_at(est, 305.0, [0.0, EstimatorParams().gate_deg])
+    assert len(est.beliefs) == 1
+
+
+def test_a_belief_is_not_a_duplicate_of_another_source_it_explains_worse_than_a_new_group() -> None:
+    """Another source inside a belief's wide gate, tracked by its own belief while this one hears nothing: the
+    first is not retired as a duplicate of it (only clusters it would itself have taken make it one). Four minutes:
+    later its coasting cloud has grown wide enough to explain that source, and it goes as a duplicate after all."""
+    est, _ = run(followed, t_end=300.0)
+    gate = EstimatorParams().gate_deg
+    events = [ev for t in range(305, 555, 10) for ev in _batch_at(est, float(t), [gate])]
+    assert not [e for e in events if e[0] == "belief_status" and e[1].get("event") == "retired"]
+    assert [b.id for b in est.beliefs] == ["g1", "g2"]
