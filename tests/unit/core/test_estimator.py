@@ -369,8 +369,8 @@ def test_a_second_cluster_of_a_group_heard_in_the_same_batch_starts_nothing() ->
 
 def test_a_belief_is_not_a_duplicate_of_another_source_it_explains_worse_than_a_new_group() -> None:
     """Another source inside a belief's wide gate, tracked by its own belief while this one hears nothing: the
-    first is not retired as a duplicate of it (only clusters it would itself have taken make it one). Four minutes:
-    later its coasting cloud has grown wide enough to explain that source, and it goes as a duplicate after all."""
+    first is not retired as a duplicate of it (only clusters it would itself have taken make it one). The test
+    covers four minutes; later its coasting cloud grows wide enough to explain that source, and it goes after all."""
     est, _ = run(followed, t_end=300.0)
     gate = EstimatorParams().gate_deg
     events = [ev for t in range(305, 555, 10) for ev in _batch_at(est, float(t), [gate])]
