@@ -4,7 +4,11 @@ For each noise level (acoustic AOA std, and the same std for VHF AOA in the "+VH
 runs the simulate study and takes, for every surfacing inside a run, the minimum localisation error during that
 surfacing (error = distance from the highest-weight candidate of the belief nearest the truth to the truth, over
 the belief snapshots). The table reports the mean of those minima relative to acoustic-only at the lowest noise
-level (the paper's normalisation: acoustic-only at 0.1 deg = 1.00), and the absolute metres.
+level (the paper's normalisation: acoustic-only at 0.1 deg = 1.00), with its standard error, and the absolute metres.
+
+The standard error says whether a cell differs from the paper's by more than the study's own scatter: a few
+surfacings far off (a belief lost mid-surfacing) move a cell's mean by tens of metres. It treats the surfacings as
+independent samples and the two cells of a ratio as independent (delta method), so it is a guide, not a test.
 """
 
 from __future__ import annotations
@@ -51,6 +55,22 @@ def _mean(xs: list[float]) -> float | None:
     return sum(xs) / len(xs) if xs else None
 
 
+def _sem(xs: list[float]) -> float | None:
+    """Standard error of the mean (sample std / sqrt(n)); None below two samples."""
+    n = len(xs)
+    if n < 2:
+        return None
+    mu = sum(xs) / n
+    return math.sqrt(sum((x - mu) ** 2 for x in xs) / (n - 1) / n)
+
+
+def _ratio_sem(num: float, num_sem: float | None, den: float, den_sem: float | None) -> float | None:
+    """Standard error of num / den for independent estimates (first-order delta method)."""
+    if num_sem is None or den_sem is None or num == 0.0 or den == 0.0:
+        return None
+    return abs(num / den) * math.hypot(num_sem / num, den_sem / den)
+
+
 def study(
     trace_dir: Path, names: list[str], noises: list[float], runs: int, seed: int, flight_min: float, workers: int | None
 ) -> dict[str, Any]:
@@ -82,26 +102,37 @@ def study(
                     "vhf": vhf,
                     "noise_deg": noise,
                     "mean_min_error_m": _mean(minima),
+                    "sem_m": _sem(minima),
                     "surfacings": len(minima),
                     "surfacings_without_estimate": missing,
                 }
             )
-    ref = next((c["mean_min_error_m"] for c in cells if not c["vhf"] and c["noise_deg"] == min(noises)), None)
+    ref_cell = next(c for c in cells if not c["vhf"] and c["noise_deg"] == min(noises))
+    ref = ref_cell["mean_min_error_m"]
     for c in cells:
-        c["relative"] = None if ref in (None, 0.0) or c["mean_min_error_m"] is None else c["mean_min_error_m"] / ref
+        m = c["mean_min_error_m"]
+        if ref in (None, 0.0) or m is None:
+            c["relative"] = c["relative_sem"] = None
+        elif c is ref_cell:  # 1 by definition: its own scatter is in every other cell's error
+            c["relative"], c["relative_sem"] = 1.0, None
+        else:
+            c["relative"] = m / ref
+            c["relative_sem"] = _ratio_sem(m, c["sem_m"], ref, ref_cell["sem_m"])
     return {"cells": cells, "reference_m": ref}
 
 
 def table(result: dict[str, Any], noises: list[float]) -> str:
-    """The paper-style table: rows acoustic / acoustic+VHF, columns noise levels; relative (metres)."""
+    """The paper-style table: rows acoustic / acoustic+VHF, columns noise levels; relative +- its standard error
+    (metres)."""
     head = "| setting | " + " | ".join(f"{n:g} deg" for n in noises) + " |"
     lines = [head, "|" + "---|" * (len(noises) + 1)]
     for vhf, label in ((False, "acoustic only"), (True, "acoustic + VHF")):
         row = []
         for n in noises:
             c = next(c for c in result["cells"] if c["vhf"] == vhf and c["noise_deg"] == n)
-            rel, m = c["relative"], c["mean_min_error_m"]
-            row.append("-" if rel is None else f"{rel:.2f} ({m:.0f} m)")
+            rel, se, m = c["relative"], c["relative_sem"], c["mean_min_error_m"]
+            pm = "" if se is None else f" +- {se:.2f}"
+            row.append("-" if rel is None else f"{rel:.2f}{pm} ({m:.0f} m)")
         lines.append(f"| {label} | " + " | ".join(row) + " |")
     return "\n".join(lines)
 
