@@ -351,28 +351,18 @@ def _batch_at(est: Estimator, t: float, axes: list[float]) -> list[tuple[str, di
     return est.on_batch(t, float(lon), float(lat), h, dets)
 
 
-def test_a_cluster_its_unheard_belief_explains_worse_than_a_new_group_starts_one() -> None:
-    """Inside the gate of a vocal belief that hears nothing else in the batch, but costlier than a new group: the
-    cluster starts a tentative belief instead of being lost (it may be another group, or this one moved on)."""
-    est, _ = run(followed, t_end=300.0)
-    assert len(est.beliefs) == 1
-    gate = EstimatorParams().gate_deg
-    _batch_at(est, 305.0, [gate])
-    assert len(est.beliefs) == 2 and est.beliefs[1].id is None
-
-
 def test_a_second_cluster_of_a_group_heard_in_the_same_batch_starts_nothing() -> None:
     est, _ = run(followed, t_end=300.0)
     _batch_at(est, 305.0, [0.0, EstimatorParams().gate_deg])
     assert len(est.beliefs) == 1
 
 
-def test_a_belief_is_not_a_duplicate_of_another_source_it_explains_worse_than_a_new_group() -> None:
-    """Another source inside a belief's wide gate, tracked by its own belief while this one hears nothing: the
-    first is not retired as a duplicate of it (only clusters it would itself have taken make it one). The test
-    covers four minutes; later its coasting cloud grows wide enough to explain that source, and it goes after all."""
+def test_a_cluster_inside_a_clicking_beliefs_gate_starts_nothing_even_when_it_explains_it_poorly() -> None:
+    """A deliberate choice (docs/estimator.md section 3): a cluster inside the gate of a vocal belief is that group
+    heard again, not a new one, even when the belief would not take it. Letting such clusters start tentative beliefs
+    recovered them on the engineered traces, but in closed loop the extra beliefs, started while the boat overran
+    the whale, settled near the array and took its clicks: 15 min success fell from 40/40 to 37/40 (issue 4)."""
     est, _ = run(followed, t_end=300.0)
-    gate = EstimatorParams().gate_deg
-    events = [ev for t in range(305, 555, 10) for ev in _batch_at(est, float(t), [gate])]
-    assert not [e for e in events if e[0] == "belief_status" and e[1].get("event") == "retired"]
-    assert [b.id for b in est.beliefs] == ["g1", "g2"]
+    assert len(est.beliefs) == 1
+    _batch_at(est, 305.0, [EstimatorParams().gate_deg])
+    assert len(est.beliefs) == 1

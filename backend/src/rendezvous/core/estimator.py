@@ -142,9 +142,8 @@ class Estimator:
         )
         self.headings = [h for h in self.headings if h[0] >= t - 600.0] + [(t, self._pose(t)[1])]
         out: Emitted = []
-        matched, gated, cost = self._associate(clusters)
-        feasible = np.isfinite(cost)
-        self._mark_shadowed(matched, cost < NEW_GROUP_COST, t)
+        matched, gated, feasible = self._associate(clusters)
+        self._mark_shadowed(matched, feasible, t)
         self.clusters = []
         for ci, c in enumerate(clusters):
             bi = matched.get(ci)
@@ -171,14 +170,12 @@ class Estimator:
         e, n, h = self.track.pose(t)
         return Detections(t, axis, sigma, amp, e, n, h)
 
-    def _mark_shadowed(self, matched: dict[int, int], explains: np.ndarray, t: float) -> None:
-        """A belief left unmatched while a cluster it explains (better than a new group: `explains`, clusters x
-        beliefs) went to another belief is shadowed: the same group tracked twice. A cluster merely inside its wide
-        gate is not enough (another source would retire it). Matched, or explaining none of the clusters matched,
-        the mark clears (see `duplicate_retire_s` in on_clock)."""
+    def _mark_shadowed(self, matched: dict[int, int], feasible: np.ndarray, t: float) -> None:
+        """A belief left unmatched while a cluster inside its gate went to another belief is shadowed: the same
+        group tracked twice. Matched or ungated, the mark clears (see `duplicate_retire_s` in on_clock)."""
         winners = set(matched.values())
         for j, b in enumerate(self.beliefs):
-            if j in winners or not any(bool(explains[ci, j]) for ci in matched):
+            if j in winners or not any(bool(feasible[ci, j]) for ci in matched):
                 b.shadowed_since = None
             elif b.shadowed_since is None:
                 b.shadowed_since = t
@@ -197,10 +194,9 @@ class Estimator:
                     w.dive_since_t = start
 
     def _associate(self, clusters: list[Cluster]) -> tuple[dict[int, int], set[int], np.ndarray]:
-        """Hungarian matching; the clusters that may not start a belief (inside the gate of a vocal belief matched in
-        this batch); and the (cluster, belief) cost matrix, inf outside the gate."""
+        """Hungarian matching; also the clusters inside a vocal belief's gate (never used to start a belief)."""
         if not clusters or not self.beliefs:
-            return {}, set(), np.full((len(clusters), len(self.beliefs)), np.inf)
+            return {}, set(), np.zeros((len(clusters), len(self.beliefs)), dtype=bool)
         t0 = min(c.t for c in clusters)
         for b in self.beliefs:
             self._predict(b, t0)
@@ -227,15 +223,11 @@ class Estimator:
                 if inside:
                     cost[i, j] = nll + amplitude_cost(c.amplitude_db, b.amplitude_db, self.p.amplitude_scale_db)
         res = assign(np.where(np.isfinite(cost), cost, 1e9), np.isfinite(cost), NEW_GROUP_COST)
-        # Only a group heard in this batch blocks a new belief (a second cluster of it is not a new group). A belief
-        # that hears nothing in the batch does not: a cluster inside its wide gate but costlier than a new group would
-        # otherwise be lost (another source, or this group where the belief did not expect it). A silent belief
-        # that coasted into a wide cloud gates almost every bearing, and must not stop a group from starting.
+        # Only a group being heard blocks a new belief (a second cluster of it is not a new group); a silent
+        # belief that coasted into a wide cloud gates almost every bearing, and must not stop a group from starting.
         vocal = np.array([b.state.status == "vocal" for b in self.beliefs])
-        heard = np.zeros(len(self.beliefs), dtype=bool)
-        heard[[j for _, j in res.pairs]] = True
-        gated = {i for i in range(len(clusters)) if np.any(np.isfinite(cost[i]) & vocal & heard)}
-        return dict(res.pairs), gated, cost
+        gated = {i for i in range(len(clusters)) if np.any(np.isfinite(cost[i]) & vocal)}
+        return dict(res.pairs), gated, np.isfinite(cost)
 
     def _sigma(self, c: Cluster) -> float:
         """Std (deg) of a cluster's axis angle: random part, batch-common part, and array-heading uncertainty."""
