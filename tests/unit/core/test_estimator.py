@@ -30,6 +30,13 @@ def array_pose(t: float) -> tuple[np.ndarray, float]:
     return p, float(np.degrees(np.arctan2(d[0], d[1])) % 360.0)
 
 
+def true_axis(whale: Callable[[float], np.ndarray], t: float) -> float:
+    """The whale's true axis angle (deg, 0..180) from the array at t."""
+    p, h = array_pose(t)
+    w = whale(t) - p
+    return float(abs((np.degrees(np.arctan2(w[0], w[1])) - h + 180.0) % 360.0 - 180.0))
+
+
 def run(
     whale: Callable[[float], np.ndarray],
     t_end: float = 1500.0,
@@ -53,10 +60,7 @@ def run(
             for td in np.arange(t - 8.0, t + 0.5, 2.0):
                 if silent and silent[0] <= td <= silent[1]:
                     continue
-                p, h = array_pose(float(td))
-                w = whale(float(td)) - p
-                brg = np.degrees(np.arctan2(w[0], w[1]))
-                axis = abs((brg - h + 180.0) % 360.0 - 180.0) + noise_deg * rng.standard_normal()
+                axis = true_axis(whale, float(td)) + noise_deg * rng.standard_normal()
                 dets.append((float(td), float(np.clip(axis, 0, 180)), det_std, None))
             p, h = array_pose(t)
             alon, alat = FRAME.to_lonlat(p[0], p[1])
@@ -161,10 +165,8 @@ def test_two_groups_give_two_beliefs() -> None:
         if k % 10 == 0 and k:
             dets = []
             for td in np.arange(t - 8.0, t + 0.5, 2.0):
-                p, h = array_pose(float(td))
                 for whale in (ahead, followed):
-                    w = whale(float(td)) - p
-                    axis = abs((np.degrees(np.arctan2(w[0], w[1])) - h + 180.0) % 360.0 - 180.0)
+                    axis = true_axis(whale, float(td))
                     dets.append((float(td), float(axis + 1.5 * rng.standard_normal()), 1.0, None))
             p, h = array_pose(t)
             est.on_batch(t, *map(float, FRAME.to_lonlat(p[0], p[1])), h, dets)
@@ -343,10 +345,9 @@ def test_missing_zero_or_huge_std_do_not_crash(bad: list) -> None:
 
 def _batch_at(est: Estimator, t: float, axes: list[float]) -> list[tuple[str, dict]]:
     """One batch at t: four bearings at each axis angle offset (deg) from the followed whale's true one."""
-    p, h = array_pose(t)
-    w = followed(t) - p
-    true = abs((np.degrees(np.arctan2(w[0], w[1])) - h + 180.0) % 360.0 - 180.0)
+    true = true_axis(followed, t)
     dets = [(t - 6.0 + 2.0 * k, float(np.clip(true + off, 0.0, 180.0)), 1.0, None) for off in axes for k in range(4)]
+    p, h = array_pose(t)
     lon, lat = FRAME.to_lonlat(p[0], p[1])
     return est.on_batch(t, float(lon), float(lat), h, dets)
 

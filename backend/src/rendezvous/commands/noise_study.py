@@ -16,6 +16,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import statistics
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -57,11 +58,7 @@ def _mean(xs: list[float]) -> float | None:
 
 def _sem(xs: list[float]) -> float | None:
     """Standard error of the mean (sample std / sqrt(n)); None below two samples."""
-    n = len(xs)
-    if n < 2:
-        return None
-    mu = sum(xs) / n
-    return math.sqrt(sum((x - mu) ** 2 for x in xs) / (n - 1) / n)
+    return statistics.stdev(xs) / math.sqrt(len(xs)) if len(xs) >= 2 else None
 
 
 def _ratio_sem(num: float, num_sem: float | None, den: float, den_sem: float | None) -> float | None:
