@@ -34,7 +34,15 @@ def _ecef(
     x = (n + h) * np.cos(phi) * np.cos(lam)
     y = (n + h) * np.cos(phi) * np.sin(lam)
     z = (n * (1.0 - WGS84_E2) + h) * sphi
-    return np.stack([x, y, z], axis=-1)
+    return _last_axis(x, y, z)
+
+
+def _last_axis(x: FloatArray, y: FloatArray, z: FloatArray) -> FloatArray:
+    """x, y, z (same shape) stacked on a new last axis of length 3: np.stack's result, without its overhead on
+    the scalars the simulator converts every second."""
+    out = np.empty((*np.shape(x), 3), dtype=np.float64)
+    out[..., 0], out[..., 1], out[..., 2] = x, y, z
+    return out
 
 
 def _geodetic(xyz: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -84,7 +92,7 @@ class LocalFrame:
         rot = self._rotation()
         # Choose "up" so the point lies on the ellipsoid (u ~ -d^2 / 2R); one correction step is plenty.
         up = -(e * e + n * n) / (2.0 * WGS84_A)
-        enu = np.stack([e, n, up], axis=-1)
+        enu = _last_axis(e, n, up)
         xyz = enu @ rot + self._origin
         return _geodetic(xyz)
 

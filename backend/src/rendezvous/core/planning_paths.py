@@ -310,7 +310,10 @@ def earliest_contact(c: Contacts, starts: FloatArray, ends: FloatArray, launch: 
     c_lo = np.maximum((lo_base + c.lo)[:, None], starts[c.row])
     c_hi = np.minimum((hi_base + c.hi)[:, None], ends[c.row])
     hit = np.where(c_lo <= c_hi, c_lo, np.inf).min(axis=1)
-    heads = np.flatnonzero(np.r_[True, c.row[1:] != c.row[:-1]])  # each particle's pairs are one run
+    first = np.empty(c.row.size, dtype=bool)  # each particle's pairs are one run: where each run begins
+    first[0] = True
+    np.not_equal(c.row[1:], c.row[:-1], out=first[1:])
+    heads = np.flatnonzero(first)
     out[c.row[heads]] = np.minimum.reduceat(hit, heads)
     return out
 
