@@ -80,6 +80,21 @@ def test_vhf_bearing_resolves_the_mirror() -> None:
     assert cands[0].east > 0.0 and cands[0].weight == pytest.approx(1.0)
 
 
+def test_bearing_inlier_log_odds_says_whether_a_bearing_is_evidence_about_the_cloud() -> None:
+    c = _cloud()  # mirror candidates at compass 60 and 300 deg, ~150 m from the origin
+    origin = np.array([0.0, 0.0])
+    assert bf.bearing_inlier_log_odds(c, origin, 60.0, 5.0, 0.05) > 3.0  # through candidate A
+    assert bf.bearing_inlier_log_odds(c, origin, 300.0, 5.0, 0.05) > 3.0  # through B: the cloud holds both
+    # 30 deg off both candidates: six stds, the cloud could take it only as an outlier
+    assert bf.bearing_inlier_log_odds(c, origin, 90.0, 5.0, 0.05) < 0.0
+    # the same bearing is evidence when the bearings are that poor (std 20 deg)
+    assert bf.bearing_inlier_log_odds(c, origin, 90.0, 20.0, 0.05) > 0.0
+    assert bf.bearing_inlier_log_odds(c, origin, 180.0, 5.0, 0.0) == float("inf")
+    before = c.logw.copy()
+    bf.bearing_inlier_log_odds(c, origin, 90.0, 5.0, 0.05)
+    assert np.array_equal(c.logw, before)  # a question, not an update
+
+
 def test_resampling_keeps_label_weights_and_pairs() -> None:
     rng = np.random.default_rng(4)
     c = _cloud()

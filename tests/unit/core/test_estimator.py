@@ -301,6 +301,24 @@ def test_vhf_bearings_that_cross_away_from_the_tagged_belief_move_it() -> None:
     assert float(np.hypot(*(_top(est, 130.0)[2] - np.array(whale)))) < 40.0
 
 
+def test_vhf_bearings_inside_the_gate_that_miss_the_whole_cloud_are_held_and_cross_fix_the_whale() -> None:
+    """Each bearing is 27-37 deg off the tagged belief, inside the geometric gate (30 deg + 2 std + its spread), but
+    many stds off nearly every particle: the cloud could take it only as an outlier (no change), so it is held like a bearing
+    outside the gate, and the second one, crossing it, moves the belief to the whale (issue 4: a belief left near
+    the boat while the UAV heard the whale ~1 km away, bearing after bearing "explained" and ignored)."""
+    est = Estimator(EstimatorParams(), np.random.default_rng(0))
+    lon, lat = FRAME.to_lonlat(0.0, 0.0)
+    est.on_boat_fix(0.0, float(lon), float(lat))
+    est.on_last_seen(0.0, float(lon), float(lat), 300.0, 0.0, 0.1, 2.0)  # believed 300 m north
+    _vhf_toward(est, 10.0, (0.0, 0.0), (0.0, 300.0))  # tags it
+    whale = (300.0, 400.0)
+    _vhf_toward(est, 50.0, (0.0, 0.0), whale)  # 37 deg off the belief (std 3 deg: the floor)
+    assert est._vhf_held and float(np.hypot(*(_top(est, 50.0)[2] - np.array([0.0, 300.0])))) < 60.0
+    _vhf_toward(est, 90.0, (600.0, 0.0), whale)  # 27 deg off the belief seen from there
+    gid, status, p = _top(est, 90.0)
+    assert gid == "g1" and status == "surfaced" and float(np.hypot(*(p - np.array(whale)))) < 60.0
+
+
 def test_crossing_vhf_bearings_with_no_belief_start_one() -> None:
     est = Estimator(EstimatorParams(), np.random.default_rng(0))
     lon, lat = FRAME.to_lonlat(0.0, 0.0)

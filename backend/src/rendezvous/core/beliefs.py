@@ -20,6 +20,7 @@ size. Randomness only from the `numpy.random.Generator` passed in.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -212,12 +213,33 @@ def update_axis(
     return _apply(cloud, ll)
 
 
-def update_bearing(cloud: Cloud, origin_en: FloatArray, bearing_deg: float, sigma_deg: float, outlier: float) -> float:
-    """Weight by an unambiguous world bearing (compass deg) from ``origin_en`` (e.g. VHF from the UAV)."""
+def _bearing_errors(cloud: Cloud, origin_en: FloatArray, bearing_deg: float) -> FloatArray:
+    """Each particle's compass bearing from ``origin_en`` minus ``bearing_deg``, wrapped to -180..180 deg."""
     d = cloud.pos - origin_en[None, :]
     beta = np.degrees(np.arctan2(d[:, 0], d[:, 1]))
-    err = (beta - bearing_deg + 180.0) % 360.0 - 180.0
+    return np.asarray((beta - bearing_deg + 180.0) % 360.0 - 180.0, dtype=np.float64)
+
+
+def update_bearing(cloud: Cloud, origin_en: FloatArray, bearing_deg: float, sigma_deg: float, outlier: float) -> float:
+    """Weight by an unambiguous world bearing (compass deg) from ``origin_en`` (e.g. VHF from the UAV)."""
+    err = _bearing_errors(cloud, origin_en, bearing_deg)
     return _apply(cloud, _robust_loglik(err, sigma_deg, outlier, _LOG_UNIFORM_CIRCLE))
+
+
+def bearing_inlier_log_odds(
+    cloud: Cloud, origin_en: FloatArray, bearing_deg: float, sigma_deg: float, outlier: float
+) -> float:
+    """log(P(inlier) / P(outlier)) of a world bearing under the robust likelihood of ``update_bearing``: the
+    cloud's predicted density of the bearing, (1 - outlier) N(err; 0, sigma^2) averaged over the particles by
+    weight, against the outlier's outlier / 360 (both per degree). Negative when the cloud could take the bearing
+    only as an outlier, which leaves its weights as they were: the bearing is then no evidence about this belief's
+    particles, whatever its gate says. +inf with outlier = 0."""
+    if outlier <= 0.0:
+        return math.inf
+    z = _bearing_errors(cloud, origin_en, bearing_deg) / sigma_deg
+    w = cloud.weights()
+    inlier = float(np.sum(w * np.exp(-0.5 * z * z))) * (1.0 - outlier) / (sigma_deg * math.sqrt(2.0 * math.pi))
+    return math.log(inlier) - math.log(outlier / 360.0) if inlier > 0.0 else -math.inf
 
 
 def _apply(cloud: Cloud, ll: FloatArray) -> float:

@@ -418,7 +418,9 @@ class Estimator:
                 err = abs((np.degrees(np.arctan2(d[0], d[1])) - bearing + 180.0) % 360.0 - 180.0)
                 width = self.p.vhf_gate_deg + 2.0 * sigma + np.degrees(k.sd_m / max(float(np.hypot(*d)), 1.0))
                 fits = fits or err <= width
-            if not fits:
+            # inside the gate is not enough: a cloud whose particles the bearing misses by several stds could take
+            # it only as an outlier, which changes nothing, and the bearing would be lost instead of held for a fix
+            if not fits or bf.bearing_inlier_log_odds(b.cloud, origin, bearing, sigma, self.p.outlier_prob) < 0.0:
                 continue
             explained = True
             bf.update_bearing(b.cloud, origin, bearing, sigma, self.p.outlier_prob)
