@@ -303,9 +303,9 @@ def test_vhf_bearings_that_cross_away_from_the_tagged_belief_move_it() -> None:
 
 def test_vhf_bearings_inside_the_gate_that_miss_the_whole_cloud_are_held_and_cross_fix_the_whale() -> None:
     """Each bearing is 27-37 deg off the tagged belief, inside the geometric gate (30 deg + 2 std + its spread), but
-    many stds off nearly every particle: the cloud could take it only as an outlier (no change), so it is held like a bearing
-    outside the gate, and the second one, crossing it, moves the belief to the whale (issue 4: a belief left near
-    the boat while the UAV heard the whale ~1 km away, bearing after bearing "explained" and ignored)."""
+    many stds off nearly every particle: the cloud could take it only as an outlier (no change), so it is held like a
+    bearing outside the gate, and the second one, crossing it, moves the belief to the whale (issue 4: a belief left
+    near the boat while the UAV heard the whale ~1 km away, bearing after bearing "explained" and ignored)."""
     est = Estimator(EstimatorParams(), np.random.default_rng(0))
     lon, lat = FRAME.to_lonlat(0.0, 0.0)
     est.on_boat_fix(0.0, float(lon), float(lat))
