@@ -217,6 +217,26 @@ def test_the_same_group_tracked_twice_loses_its_duplicate() -> None:
     assert best_error(est, 600.0, followed) < 150.0
 
 
+def test_a_belief_shadowed_by_a_tentative_belief_that_is_dropped_is_not_retired_as_its_duplicate() -> None:
+    """A cluster inside a silent belief's gate starts a tentative belief, never confirmed, so dropped a minute later.
+    The silent belief duplicates nothing: it stays (issue 4: the only belief of a surfaced whale was retired this way
+    two minutes into the surfacing, "duplicate of a group heard" with no group left, and the UAV stayed on deck)."""
+    p = EstimatorParams()
+    est, _ = run(followed, t_end=300.0)
+    (b,) = est.beliefs
+    t = 310.0
+    twin = copy.deepcopy(b)
+    twin.id, twin.key, twin.created_t, twin.n_matches = None, 99, t, 1  # tentative: not published
+    est.beliefs.append(twin)
+    est._mark_shadowed({0: 1}, np.ones((1, 2), dtype=bool), t)
+    assert b.shadowed_since == t and b.shadowed_by == 99
+    est.on_clock(t + p.tentative_retire_s + 1.0)
+    assert [x.key for x in est.beliefs] == [b.key] and b.shadowed_since is None
+    events = est.on_clock(t + p.duplicate_retire_s + 10.0)
+    assert not [e for e in events if e[1].get("event") == "retired"]
+    assert [x.id for x in est.beliefs] == ["g1"]
+
+
 def test_a_group_re_acquired_mid_dive_keeps_the_dive_start() -> None:
     """A belief started while another is still diving takes the other's dive start: its dive clock does not
     restart (a fragment of the same group); and the duplicate's winner keeps the earlier start too."""

@@ -44,6 +44,8 @@ class Belief:
     amplitude_db: float | None = None
     shadowed_since: float | None = None
     """Since when the clusters this belief could explain have gone to another belief (a duplicate), else None."""
+    shadowed_by: int | None = None
+    """Key of the belief that took the latest of those clusters (the group this one would duplicate)."""
     continues: frozenset[int] = frozenset()
     """Keys of the beliefs that were silent (not judged surfaced) when this one started: it may be their clicks."""
 
@@ -175,10 +177,13 @@ class Estimator:
         group tracked twice. Matched or ungated, the mark clears (see `duplicate_retire_s` in on_clock)."""
         winners = set(matched.values())
         for j, b in enumerate(self.beliefs):
-            if j in winners or not any(bool(feasible[ci, j]) for ci in matched):
-                b.shadowed_since = None
-            elif b.shadowed_since is None:
+            rivals = [wi for ci, wi in matched.items() if bool(feasible[ci, j])]
+            if j in winners or not rivals:
+                b.shadowed_since, b.shadowed_by = None, None
+                continue
+            if b.shadowed_since is None:
                 b.shadowed_since = t
+            b.shadowed_by = self.beliefs[rivals[-1]].key
 
     def _carry_dive_starts(self, matched: dict[int, int], feasible: np.ndarray) -> None:
         """A diving belief left unmatched while a cluster inside its gate went to another belief is the same group
@@ -540,12 +545,23 @@ class Estimator:
         out: Emitted = []
         self.t = max(self.t, t)
         keep: list[Belief] = []
+        stale = {b.key for b in self.beliefs if b.id is None and t - b.created_t > self.p.tentative_retire_s}
+        alive = {b.key: b.id is not None for b in self.beliefs if b.key not in stale}  # key -> published
         for b in self.beliefs:
             quiet = t - b.state.last_match_t
-            if b.id is None and t - b.created_t > self.p.tentative_retire_s:
+            if b.key in stale:
                 continue
+            if b.shadowed_by is not None and b.shadowed_by not in alive:
+                # the belief that took its clusters is gone (a tentative one never confirmed, or retired): this one
+                # duplicates nothing; with no one left to hear the group, it must not be retired as its duplicate
+                b.shadowed_since, b.shadowed_by = None, None
             limit = self.p.retire_s if b.n_matches >= self.p.established_matches else self.p.young_retire_s
-            duplicate = b.shadowed_since is not None and t - b.shadowed_since >= self.p.duplicate_retire_s
+            duplicate = (
+                b.shadowed_since is not None
+                and b.shadowed_by is not None
+                and t - b.shadowed_since >= self.p.duplicate_retire_s
+                and alive[b.shadowed_by]  # a published group, still tracked (a tentative one may yet be dropped)
+            )
             if quiet > limit or duplicate:
                 if b.id is None:
                     continue
