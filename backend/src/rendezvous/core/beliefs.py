@@ -229,11 +229,11 @@ def update_bearing(cloud: Cloud, origin_en: FloatArray, bearing_deg: float, sigm
 def bearing_inlier_log_odds(
     cloud: Cloud, origin_en: FloatArray, bearing_deg: float, sigma_deg: float, outlier: float
 ) -> float:
-    """log(P(inlier) / P(outlier)) of a world bearing under the robust likelihood of ``update_bearing``: the
-    cloud's predicted density of the bearing, (1 - outlier) N(err; 0, sigma^2) averaged over the particles by
-    weight, against the outlier's outlier / 360 (both per degree). Negative when the cloud could take the bearing
-    only as an outlier, which leaves its weights as they were: the bearing is then no evidence about this belief's
-    particles, whatever its gate says. +inf with outlier = 0."""
+    """log(P(inlier) / P(outlier)) of a world bearing (compass deg, std deg) under the robust likelihood of
+    ``update_bearing``: the cloud's predicted density of the bearing, (1 - outlier) N(err; 0, sigma^2) averaged over
+    the particles by weight, against the outlier density outlier / 360 (both per degree). Negative when the cloud
+    could take the bearing only as an outlier, which leaves its weights as they were: the bearing is then no
+    evidence about this belief's particles, whatever its gate says. +inf with outlier = 0. Changes nothing."""
     if outlier <= 0.0:
         return math.inf
     z = _bearing_errors(cloud, origin_en, bearing_deg) / sigma_deg

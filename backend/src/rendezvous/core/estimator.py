@@ -173,8 +173,9 @@ class Estimator:
         return Detections(t, axis, sigma, amp, e, n, h)
 
     def _mark_shadowed(self, matched: dict[int, int], feasible: np.ndarray, t: float) -> None:
-        """A belief left unmatched while a cluster inside its gate went to another belief is shadowed: the same
-        group tracked twice. Matched or ungated, the mark clears (see `duplicate_retire_s` in on_clock)."""
+        """A belief left unmatched while a cluster inside its gate went to another belief is shadowed by that one
+        (`shadowed_by`, the latest): the same group tracked twice. Matched or ungated, the mark clears (see
+        `duplicate_retire_s` in on_clock, which also clears it once the other belief is gone)."""
         winners = set(matched.values())
         for j, b in enumerate(self.beliefs):
             rivals = [wi for ci, wi in matched.items() if bool(feasible[ci, j])]
