@@ -218,8 +218,8 @@ def test_the_same_group_tracked_twice_loses_its_duplicate() -> None:
 
 
 def test_a_belief_shadowed_by_a_tentative_belief_that_is_dropped_is_not_retired_as_its_duplicate() -> None:
-    """A cluster inside a silent belief's gate starts a tentative belief, never confirmed, so dropped a minute later.
-    The silent belief duplicates nothing: it stays (issue 4: the only belief of a surfaced whale was retired this way
+    """A cluster inside a belief's gate starts a tentative belief, never confirmed, so dropped a minute later. The
+    first belief duplicates nothing: it stays (issue 4: the only belief of a surfaced whale was retired this way
     two minutes into the surfacing, "duplicate of a group heard" with no group left, and the UAV stayed on deck)."""
     p = EstimatorParams()
     est, _ = run(followed, t_end=300.0)
