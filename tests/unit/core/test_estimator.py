@@ -302,14 +302,20 @@ def _top(est: Estimator, t: float) -> tuple[str, str, np.ndarray]:
     return b["id"], b["status"], np.array(FRAME.to_enu(c["lon"], c["lat"]))
 
 
-def test_vhf_bearings_that_cross_away_from_the_tagged_belief_move_it() -> None:
-    """The tagged group's belief is 500 m off: one bearing elsewhere is held (it may be an outlier); a second that
-    crosses it moves the belief there, same id."""
+def _tagged_belief_300_m_north() -> Estimator:
+    """One belief: a sighting 300 m north of the boat at the origin, tagged by a VHF bearing at 10 s."""
     est = Estimator(EstimatorParams(), np.random.default_rng(0))
     lon, lat = FRAME.to_lonlat(0.0, 0.0)
     est.on_boat_fix(0.0, float(lon), float(lat))
-    est.on_last_seen(0.0, float(lon), float(lat), 300.0, 0.0, 0.1, 2.0)  # believed 300 m north
-    _vhf_toward(est, 10.0, (0.0, 0.0), (0.0, 300.0))  # tags it
+    est.on_last_seen(0.0, float(lon), float(lat), 300.0, 0.0, 0.1, 2.0)
+    _vhf_toward(est, 10.0, (0.0, 0.0), (0.0, 300.0))
+    return est
+
+
+def test_vhf_bearings_that_cross_away_from_the_tagged_belief_move_it() -> None:
+    """The tagged group's belief is 500 m off: one bearing elsewhere is held (it may be an outlier); a second that
+    crosses it moves the belief there, same id."""
+    est = _tagged_belief_300_m_north()
     whale = (500.0, 400.0)
     _vhf_toward(est, 50.0, (0.0, 0.0), whale)
     gid, status, p = _top(est, 50.0)
@@ -326,11 +332,7 @@ def test_vhf_bearings_inside_the_gate_that_miss_the_whole_cloud_are_held_and_cro
     many stds off nearly every particle: the cloud could take it only as an outlier (no change), so it is held like a
     bearing outside the gate, and the second one, crossing it, moves the belief to the whale (issue 4: a belief left
     near the boat while the UAV heard the whale ~1 km away, bearing after bearing "explained" and ignored)."""
-    est = Estimator(EstimatorParams(), np.random.default_rng(0))
-    lon, lat = FRAME.to_lonlat(0.0, 0.0)
-    est.on_boat_fix(0.0, float(lon), float(lat))
-    est.on_last_seen(0.0, float(lon), float(lat), 300.0, 0.0, 0.1, 2.0)  # believed 300 m north
-    _vhf_toward(est, 10.0, (0.0, 0.0), (0.0, 300.0))  # tags it
+    est = _tagged_belief_300_m_north()
     whale = (300.0, 400.0)
     _vhf_toward(est, 50.0, (0.0, 0.0), whale)  # 37 deg off the belief (std 3 deg: the floor)
     assert est._vhf_held and float(np.hypot(*(_top(est, 50.0)[2] - np.array([0.0, 300.0])))) < 60.0
