@@ -14,7 +14,7 @@ from typing import Any
 
 import pytest
 
-from .conftest import Server, free_port, open_guarded, start_server, stop_server, wait_healthy
+from .conftest import PageGuard, Server, free_port, open_guarded, start_server, stop_server, wait_healthy
 from .test_console import assert_stayed_local, count, login, wait_count_above
 
 pytestmark = pytest.mark.e2e
@@ -37,6 +37,34 @@ def post_batch(server: Server, t: float, lat: float, angles: list[float]) -> Non
         assert 200 <= res.status < 300
 
 
+def _server_encounters(server: Server) -> str:
+    req = urllib.request.Request(
+        f"{server.base_url}/api/v1/encounters", headers={"Authorization": f"Bearer {server.observer_token}"}
+    )
+    try:
+        with urllib.request.urlopen(req, timeout=10) as res:
+            return res.read().decode(errors="replace")[:600]
+    except OSError as exc:
+        return f"(GET /api/v1/encounters failed: {exc})"
+
+
+def wait_fans(page: Any, server: Server, guard: PageGuard, floor: int, timeout_ms: int) -> int:
+    """`wait_count_above` on the fans layer; a timeout fails with what the page and the server held then."""
+    from playwright.sync_api import TimeoutError as PlaywrightTimeout
+
+    try:
+        return wait_count_above(page, "fans", floor, timeout_ms)
+    except PlaywrightTimeout:
+        fans = page.get_by_test_id("layer-fans")
+        link = page.get_by_test_id("connection-indicator").get_attribute("data-state")
+        pytest.fail(
+            f"fans still <= {floor} after {timeout_ms} ms: layer data-count={fans.get_attribute('data-count')} "
+            f"batches={fans.get_attribute('data-batches')}, indicator={link}, websockets={guard.websockets}, "
+            f"page errors={guard.page_errors}, failed requests={guard.failed}, "
+            f"server encounters={_server_encounters(server)}\nserver log:\n{server.log_tail()}"
+        )
+
+
 def test_indicator_follows_a_server_restart(browser: Any, tmp_path: Path, output_dir: Path) -> None:
     server = Server(
         f"http://127.0.0.1:{free_port()}",
@@ -54,7 +82,7 @@ def test_indicator_follows_a_server_restart(browser: Any, tmp_path: Path, output
         page.wait_for_selector("[data-testid=connection-indicator][data-state=connected]", timeout=20_000)
         for i in range(3):
             post_batch(server, time.time(), 15.40 - 0.001 * i, [60.0 + i, 120.0])
-        assert wait_count_above(page, "fans", 5, 20_000) == 6  # 3 batches x 2 detections
+        assert wait_fans(page, server, guard, 5, 20_000) == 6  # 3 batches x 2 detections
 
         stop_server(proc)
         page.wait_for_selector("[data-testid=connection-indicator][data-state=reconnecting]", timeout=20_000)
@@ -65,7 +93,7 @@ def test_indicator_follows_a_server_restart(browser: Any, tmp_path: Path, output
         page.wait_for_selector("[data-testid=connection-indicator][data-state=connected]", timeout=30_000)
         assert count(page, "fans") == 6, "the resynchronised state still holds the batches from before the restart"
         post_batch(server, time.time(), 15.39, [75.0])
-        assert wait_count_above(page, "fans", 6, 20_000) == 7
+        assert wait_fans(page, server, guard, 6, 20_000) == 7
         assert_stayed_local(guard)
     finally:
         if context is not None:

@@ -185,9 +185,12 @@ def test_whatif_side_by_side_differs_when_a_setting_changes(
     # Same settings: the what-if rebuilds the recorded beliefs exactly (same code path as the live server).
     run_whatif(page, {"estimator-delta_silent_s": 60.0})
     page.wait_for_selector("[data-testid=whatif-status][data-state=done]", timeout=WHATIF_TIMEOUT_MS)
-    t = float(page.get_by_test_id("replay-time").get_attribute("data-t") or "nan")
     page.get_by_test_id("whatif-map").wait_for(state="visible")
     rec_t = float(page.get_by_test_id("replay-map-beliefs").get_attribute("data-t") or "nan")
+    # Compare at the recorded snapshot's own time, not at the head: the demo is live, so a later what-if run may
+    # hold a snapshot in (rec_t, t] that was recorded after the recorded pane loaded.
+    seek(page, rec_t)
+    wait_snapshot(page, "replay-map", rec_t)
     wait_snapshot(page, "whatif-map", rec_t)
     assert replay_candidates(page, "whatifCandidates") == replay_candidates(page)
 
@@ -199,7 +202,7 @@ def test_whatif_side_by_side_differs_when_a_setting_changes(
         ".textContent.includes('range_prior_m'); }",
         timeout=WHATIF_TIMEOUT_MS,
     )
-    seek(page, t)
+    seek(page, rec_t)
     wait_snapshot(page, "whatif-map", rec_t)
     recorded = replay_candidates(page)
     whatif = replay_candidates(page, "whatifCandidates")
