@@ -360,6 +360,16 @@ def test_maneuver_advice_every_interval() -> None:
     assert est.advice_due(120.0 + EstimatorParams().maneuver_interval_s) is not None
 
 
+def test_a_silent_unresolved_belief_gets_no_turn_advice() -> None:
+    """Still bimodal on the straight leg: a turn while it clicks, none once it is silent (no bearing to separate)."""
+    clicking, _ = run(followed, t_end=500.0)
+    assert (clicking.advice_due(500.0) or {}).get("action") == "turn"
+    quiet, _ = run(followed, t_end=500.0, silent=(380.0, 500.0))
+    assert quiet.snapshot(500.0, particles=False)["beliefs"][0]["status"] != "vocal"
+    advice = quiet.advice_due(500.0) or {}
+    assert advice.get("action") == "keep_heading" and "silent" in advice.get("reason", "")
+
+
 def test_young_belief_retires_old_belief_stays() -> None:
     p = EstimatorParams()
     est, _ = run(followed, t_end=60.0, params=p)

@@ -21,6 +21,16 @@ def test_unresolved_closest_belief_means_a_sharp_turn_toward_it() -> None:
     assert left["heading_deg"] == pytest.approx(270.0)
 
 
+def test_a_silent_unresolved_group_is_no_reason_to_turn() -> None:
+    """No clicks, no new bearing for the turned array to separate: the boat keeps its heading (near the group)."""
+    silent = BeliefView("g1", 100.0, 100.0, True, 140.0, vocal=False)
+    a = advise(5.0, (0.0, 0.0), 0.0, [silent], 90.0, 120.0)
+    assert a["action"] == "keep_heading" and a["belief"] == "g1" and a["heading_deg"] == pytest.approx(0.0)
+    assert "silent" in a["reason"]
+    clicking = advise(5.0, (0.0, 0.0), 0.0, [BeliefView("g1", 100.0, 100.0, True, 140.0, vocal=True)], 90.0, 120.0)
+    assert clicking["action"] == "turn"
+
+
 def test_quiet_group_means_follow_its_bearing_and_resolved_keeps_heading() -> None:
     quiet = BeliefView("g1", 0.0, -300.0, True, 110.0)
     a = advise(5.0, (0.0, 0.0), 0.0, [quiet], 90.0, 120.0)

@@ -660,7 +660,8 @@ class Estimator:
             if b.id is None:
                 continue
             k = bf.candidates(b.cloud)
-            views.append(BeliefView(b.id, k[0].east, k[0].north, len(k) > 1 and k[1].weight >= 0.1, b.amplitude_db))
+            bimodal = len(k) > 1 and k[1].weight >= 0.1
+            views.append(BeliefView(b.id, k[0].east, k[0].north, bimodal, b.amplitude_db, b.state.status == "vocal"))
         return advise(t, boat, heading, views, self.p.turn_deg, self.p.low_amplitude_db)
 
 

@@ -4,9 +4,11 @@ Advice, every maneuver interval, about the belief closest to the boat:
 
 - ``follow_bearing``: its received amplitude fell below ``low_amplitude_db`` (the group is drawing away): head
   along its last bearing to keep near it;
-- ``turn``: it is still bimodal (left/right unresolved): turn sharply (``turn_deg``) toward its heavier
-  candidate; the new array axis separates the true bearing from its mirror and adds a triangulation baseline;
-- ``keep_heading``: otherwise (resolved and loud enough), or nothing is tracked.
+- ``turn``: it is still bimodal (left/right unresolved) and clicking: turn sharply (``turn_deg``) toward its
+  heavier candidate; the new array axis separates the true bearing from its mirror and adds a triangulation
+  baseline. A silent group gives no bearing to separate, so a turn would only carry the boat away from where it
+  may surface;
+- ``keep_heading``: otherwise (resolved and loud enough, or silent), or nothing is tracked.
 
 After a turn, clusters are matched to beliefs with their amplitude as well as bearing (amplitude is roughly
 inversely proportional to range, so a group keeps its level through a turn); a matched belief whose one candidate
@@ -32,6 +34,7 @@ class BeliefView:
     north: float
     bimodal: bool
     amplitude_db: float | None
+    vocal: bool = True
 
 
 def advise(
@@ -52,6 +55,13 @@ def advise(
     base = {"t": t, "belief": b.id, "range_m": round(dist[k], 1), "bearing_deg": round(brg, 2)}
     if b.amplitude_db is not None and b.amplitude_db < low_amplitude_db:
         return {**base, "action": "follow_bearing", "heading_deg": round(brg, 2), "reason": "amplitude below threshold"}
+    if b.bimodal and not b.vocal:
+        return {
+            **base,
+            "action": "keep_heading",
+            "heading_deg": round(_c(heading_deg), 2),
+            "reason": "left/right unresolved, but the group is silent (a turn separates nothing until it clicks)",
+        }
     if b.bimodal:
         rel = (brg - heading_deg + 180.0) % 360.0 - 180.0
         new = _c(heading_deg + (turn_deg if rel >= 0.0 else -turn_deg))
