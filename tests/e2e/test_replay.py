@@ -187,8 +187,8 @@ def test_whatif_side_by_side_differs_when_a_setting_changes(
     page.wait_for_selector("[data-testid=whatif-status][data-state=done]", timeout=WHATIF_TIMEOUT_MS)
     page.get_by_test_id("whatif-map").wait_for(state="visible")
     rec_t = float(page.get_by_test_id("replay-map-beliefs").get_attribute("data-t") or "nan")
-    # Compare at the recorded snapshot's own time, not at the head: the demo is live, so a later what-if run may
-    # hold a snapshot in (rec_t, t] that was recorded after the recorded pane loaded.
+    # Compare at the recorded snapshot's own time, not at the replay head: the demo is live, so a later what-if run
+    # may hold a snapshot between rec_t and the head that was recorded after the recorded pane loaded.
     seek(page, rec_t)
     wait_snapshot(page, "replay-map", rec_t)
     wait_snapshot(page, "whatif-map", rec_t)
