@@ -156,6 +156,25 @@ describe("events", () => {
     assert.equal(run([snapshot(30)], s).needsResync, false);
   });
 
+  it("goes by the publication seq: an input logged before the previous input's emissions is not dropped", () => {
+    // as the hub delivers a burst: batch (log 1), its belief snapshot (log 3), the next batch (log 2), ...
+    const batch = (hub: number, log: number, t: number): EventMessage => ({
+      type: "event", seq: hub, server_time: t + 1, event: { seq: log, type: "acoustic_aoa_batch", t, payload: {
+        type: "acoustic_aoa_batch", source: "pamguard-1", t, array: { lat: 15.4, lon: -61.5, heading_deg: 203 },
+        detections: [{ t: t - 1, angle_deg: 60, std_deg: 2, amplitude_db: 130 }] } },
+    });
+    const beliefs = (hub: number, log: number, t: number): EventMessage => ({
+      type: "event", seq: hub, server_time: t + 1, event: { seq: log, type: "belief_snapshot", t,
+        payload: { t, beliefs: [], clusters: [] } },
+    });
+    const s = run([snapshot(0, { acoustic: [] }), batch(1, 1, T0), beliefs(2, 3, T0), batch(3, 2, T0 + 0.01),
+      beliefs(4, 5, T0 + 0.01), batch(5, 4, T0 + 0.02)]);
+    assert.deepEqual(s.acoustic.map((b) => b.seq), [1, 2, 4]);
+    assert.equal(s.gaps, 0);
+    assert.equal(s.needsResync, false);
+    assert.equal(s.lastSeq, 5);
+  });
+
   it("events before any snapshot are applied (a since_seq replay) without a gap", () => {
     const start = { ...initialState(), lastSeq: -1 };
     const s = run([fix(40, T0), fix(41, T0 + 1)], start);

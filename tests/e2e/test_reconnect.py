@@ -37,15 +37,17 @@ def post_batch(server: Server, t: float, lat: float, angles: list[float]) -> Non
         assert 200 <= res.status < 300
 
 
-def _server_encounters(server: Server) -> str:
+def _server_batches(server: Server) -> str:
+    """(seq, t) of every acoustic batch the server stored, or why it could not say."""
     req = urllib.request.Request(
-        f"{server.base_url}/api/v1/encounters", headers={"Authorization": f"Bearer {server.observer_token}"}
+        f"{server.base_url}/api/v1/events?type=acoustic_aoa_batch",
+        headers={"Authorization": f"Bearer {server.observer_token}"},
     )
     try:
         with urllib.request.urlopen(req, timeout=10) as res:
-            return res.read().decode(errors="replace")[:600]
-    except OSError as exc:
-        return f"(GET /api/v1/encounters failed: {exc})"
+            return str([(e["seq"], e["t"]) for e in json.loads(res.read())["events"]])
+    except (OSError, ValueError, KeyError) as exc:
+        return f"(GET /api/v1/events failed: {exc})"
 
 
 def wait_fans(page: Any, server: Server, guard: PageGuard, floor: int, timeout_ms: int) -> int:
@@ -59,9 +61,10 @@ def wait_fans(page: Any, server: Server, guard: PageGuard, floor: int, timeout_m
         link = page.get_by_test_id("connection-indicator").get_attribute("data-state")
         pytest.fail(
             f"fans still <= {floor} after {timeout_ms} ms: layer data-count={fans.get_attribute('data-count')} "
-            f"batches={fans.get_attribute('data-batches')}, indicator={link}, websockets={guard.websockets}, "
-            f"page errors={guard.page_errors}, failed requests={guard.failed}, "
-            f"server encounters={_server_encounters(server)}\nserver log:\n{server.log_tail()}"
+            f"batches={fans.get_attribute('data-batches')} newest seq={fans.get_attribute('data-newest-seq')}, "
+            f"indicator={link}, websockets={guard.websockets}, page errors={guard.page_errors}, "
+            f"failed requests={guard.failed}, batches stored (seq, t)={_server_batches(server)}\n"
+            f"server log:\n{server.log_tail()}"
         )
 
 

@@ -136,13 +136,15 @@ export function applyEventContent(state: ConsoleState, ev: LoggedEvent, limits: 
 
 function applyEvent(state: ConsoleState, msg: EventMessage, nowMs: number, limits: Limits): ConsoleState {
   const ev = msg.event;
-  const seq = num(ev?.seq) ?? num(msg.seq);
+  // Order, gaps and overlap go by the hub's publication seq (the one snapshots and since_seq use), not the log seq:
+  // an input logged while the dispatcher is busy is published after the emissions of the one before it.
+  const seq = num(msg.seq) ?? num(ev?.seq);
   const timed = tidy(withClock(state, num(msg.server_time) ?? state.serverTime, nowMs), nowMs, limits);
   if (seq === null || !isObj(ev)) return timed;
   if (seq <= state.lastSeq) return timed; // already applied (replay overlap)
   const gap = state.lastSeq >= 0 && seq > state.lastSeq + 1;
-  const applied = tidy(applyEventContent(timed, { ...ev, seq, t: num(ev.t) ?? 0 } as LoggedEvent, limits, nowMs), nowMs,
-    limits);
+  const logged = { ...ev, seq: num(ev.seq) ?? seq, t: num(ev.t) ?? 0 } as LoggedEvent; // content keeps the log seq
+  const applied = tidy(applyEventContent(timed, logged, limits, nowMs), nowMs, limits);
   const clocks = parseDiveClocks(msg.dive_clocks);
   const next = clocks === null ? applied : { ...applied, diveClocks: clocks };
   return {
