@@ -7,7 +7,9 @@ replay-portrait.png, whatif-side-by-side.png, whatif-bad-setting.png.
 
 from __future__ import annotations
 
+import json
 import time
+import urllib.request
 from pathlib import Path
 from typing import Any
 
@@ -155,6 +157,33 @@ def run_whatif(page: Any, fields: dict[str, float]) -> None:
     page.get_by_test_id("whatif-run").click()
 
 
+def whatif_reach(page: Any, server: Server, t: float) -> float:
+    """min(t, the time of the what-if run's last snapshot): a run on a busy host may stop early (`truncated`), so
+    the panes are compared where the what-if got to."""
+    name = page.get_by_test_id("replay-info").get_attribute("data-encounter")
+    run = page.get_by_test_id("whatif-status").get_attribute("data-run")
+    req = urllib.request.Request(
+        f"{server.base_url}/api/v1/encounters/{name}/whatif/{run}",
+        headers={"Authorization": f"Bearer {server.observer_token}"},
+    )
+    with urllib.request.urlopen(req, timeout=10) as res:
+        summary = json.loads(res.read())
+    snaps = [float(st) for st, _ in summary["snapshots"]]
+    assert snaps, f"the what-if made no snapshot: {summary.get('truncated')}"
+    return min(t, max(snaps))
+
+
+def wait_same_snapshot(page: Any) -> float:
+    """Until both panes show a snapshot, the same one (by its time); returns that time."""
+    page.wait_for_function(
+        "() => { const a = document.querySelector('[data-testid=replay-map-beliefs]');"
+        " const b = document.querySelector('[data-testid=whatif-map-beliefs]');"
+        " return a && b && a.dataset.t !== '' && a.dataset.t === b.dataset.t; }",
+        timeout=20_000,
+    )
+    return float(page.get_by_test_id("replay-map-beliefs").get_attribute("data-t") or "nan")
+
+
 def test_whatif_side_by_side_differs_when_a_setting_changes(
     guarded: tuple[Any, PageGuard], demo_server: Server, output_dir: Path
 ) -> None:
@@ -187,11 +216,11 @@ def test_whatif_side_by_side_differs_when_a_setting_changes(
     page.wait_for_selector("[data-testid=whatif-status][data-state=done]", timeout=WHATIF_TIMEOUT_MS)
     page.get_by_test_id("whatif-map").wait_for(state="visible")
     rec_t = float(page.get_by_test_id("replay-map-beliefs").get_attribute("data-t") or "nan")
-    # Compare at the recorded snapshot's own time, not at the replay head: the demo is live, so a later what-if run
-    # may hold a snapshot between rec_t and the head that was recorded after the recorded pane loaded.
-    seek(page, rec_t)
-    wait_snapshot(page, "replay-map", rec_t)
-    wait_snapshot(page, "whatif-map", rec_t)
+    # Compare at a recorded snapshot's own time that the what-if reached, not at the replay head: the demo is live
+    # (a later what-if run may hold a snapshot between rec_t and the head that the recorded pane has not loaded), and
+    # a what-if run on a busy host may stop early.
+    seek(page, whatif_reach(page, demo_server, rec_t))
+    same_t = wait_same_snapshot(page)
     assert replay_candidates(page, "whatifCandidates") == replay_candidates(page)
 
     # Another range prior: the same inputs place the groups elsewhere.
@@ -202,8 +231,8 @@ def test_whatif_side_by_side_differs_when_a_setting_changes(
         ".textContent.includes('range_prior_m'); }",
         timeout=WHATIF_TIMEOUT_MS,
     )
-    seek(page, rec_t)
-    wait_snapshot(page, "whatif-map", rec_t)
+    seek(page, whatif_reach(page, demo_server, same_t))
+    wait_same_snapshot(page)
     recorded = replay_candidates(page)
     whatif = replay_candidates(page, "whatifCandidates")
     assert recorded and whatif
