@@ -16,6 +16,7 @@ import pytest
 
 from .conftest import PageGuard, Server, free_port, open_guarded, start_server, stop_server, wait_healthy
 from .test_console import assert_stayed_local, count, login, wait_count_above
+from .uav_steps import rest
 
 pytestmark = pytest.mark.e2e
 
@@ -39,14 +40,10 @@ def post_batch(server: Server, t: float, lat: float, angles: list[float]) -> Non
 
 def _server_batches(server: Server) -> str:
     """(seq, t) of every acoustic batch the server stored, or why it could not say."""
-    req = urllib.request.Request(
-        f"{server.base_url}/api/v1/events?type=acoustic_aoa_batch",
-        headers={"Authorization": f"Bearer {server.observer_token}"},
-    )
     try:
-        with urllib.request.urlopen(req, timeout=10) as res:
-            return str([(e["seq"], e["t"]) for e in json.loads(res.read())["events"]])
-    except (OSError, ValueError, KeyError) as exc:
+        _, page = rest(server, "/api/v1/events?type=acoustic_aoa_batch", server.observer_token)
+        return str([(e["seq"], e["t"]) for e in page["events"]])
+    except (OSError, ValueError, KeyError, TypeError) as exc:
         return f"(GET /api/v1/events failed: {exc})"
 
 

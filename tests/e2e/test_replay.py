@@ -7,9 +7,7 @@ replay-portrait.png, whatif-side-by-side.png, whatif-bad-setting.png.
 
 from __future__ import annotations
 
-import json
 import time
-import urllib.request
 from pathlib import Path
 from typing import Any
 
@@ -18,6 +16,7 @@ import pytest
 from .conftest import PageGuard, Server
 from .test_console import assert_stayed_local, login
 from .test_console import small_touch_targets as _small_touch_targets
+from .uav_steps import rest
 
 pytestmark = pytest.mark.e2e
 
@@ -162,12 +161,8 @@ def whatif_reach(page: Any, server: Server, t: float) -> float:
     the panes are compared where the what-if got to."""
     name = page.get_by_test_id("replay-info").get_attribute("data-encounter")
     run = page.get_by_test_id("whatif-status").get_attribute("data-run")
-    req = urllib.request.Request(
-        f"{server.base_url}/api/v1/encounters/{name}/whatif/{run}",
-        headers={"Authorization": f"Bearer {server.observer_token}"},
-    )
-    with urllib.request.urlopen(req, timeout=10) as res:
-        summary = json.loads(res.read())
+    status, summary = rest(server, f"/api/v1/encounters/{name}/whatif/{run}", server.observer_token)
+    assert status == 200, summary
     snaps = [float(st) for st, _ in summary["snapshots"]]
     assert snaps, f"the what-if made no snapshot: {summary.get('truncated')}"
     return min(t, max(snaps))

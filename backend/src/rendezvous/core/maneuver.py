@@ -55,18 +55,16 @@ def advise(
     base = {"t": t, "belief": b.id, "range_m": round(dist[k], 1), "bearing_deg": round(brg, 2)}
     if b.amplitude_db is not None and b.amplitude_db < low_amplitude_db:
         return {**base, "action": "follow_bearing", "heading_deg": round(brg, 2), "reason": "amplitude below threshold"}
-    if b.bimodal and not b.vocal:
-        return {
-            **base,
-            "action": "keep_heading",
-            "heading_deg": round(_c(heading_deg), 2),
-            "reason": "left/right unresolved, but the group is silent (a turn separates nothing until it clicks)",
-        }
-    if b.bimodal:
+    if b.bimodal and b.vocal:
         rel = (brg - heading_deg + 180.0) % 360.0 - 180.0
         new = _c(heading_deg + (turn_deg if rel >= 0.0 else -turn_deg))
         return {**base, "action": "turn", "heading_deg": round(new, 2), "reason": "left/right unresolved"}
-    return {**base, "action": "keep_heading", "heading_deg": round(_c(heading_deg), 2), "reason": "resolved"}
+    reason = (
+        "left/right unresolved, but the group is silent (a turn separates nothing until it clicks)"
+        if b.bimodal
+        else "resolved"
+    )
+    return {**base, "action": "keep_heading", "heading_deg": round(_c(heading_deg), 2), "reason": reason}
 
 
 def _c(deg: float) -> float:
