@@ -341,6 +341,24 @@ def test_vhf_bearings_inside_the_gate_that_miss_the_whole_cloud_are_held_and_cro
     assert gid == "g1" and status == "surfaced" and float(np.hypot(*(p - np.array(whale)))) < 60.0
 
 
+def test_vhf_bearings_from_a_uav_sent_to_a_wrong_belief_pull_it_out_to_the_whale() -> None:
+    """The UAV flies to the tagged belief, but the whale is 1 km further on: every bearing, taken from inside the
+    cloud, "fits" it. The bearings say where along the ray the whale is only once some of the belief is out there
+    (core/vhf_fix.py: a share of the particles re-drawn along each bearing), so the belief reaches the whale in a few
+    bearings instead of creeping ~100 m per bearing (before: 450 m off after six)."""
+    est = _tagged_belief_300_m_north()
+    whale = np.array([200.0, 1300.0])
+    errors = []
+    for k in range(6):
+        t = 50.0 + 40.0 * k
+        uav = _top(est, t - 1.0)[2]
+        lon, lat = FRAME.to_lonlat(*uav)
+        d = whale - uav
+        est.on_vhf(t, float(lon), float(lat), float(np.degrees(np.arctan2(d[0], d[1])) % 360.0), 15.0, 148.7)
+        errors.append(float(np.hypot(*(_top(est, t)[2] - whale))))
+    assert errors[0] > 700.0 and min(errors[3:]) < 150.0, errors
+
+
 def test_crossing_vhf_bearings_with_no_belief_start_one() -> None:
     est = Estimator(EstimatorParams(), np.random.default_rng(0))
     lon, lat = FRAME.to_lonlat(0.0, 0.0)

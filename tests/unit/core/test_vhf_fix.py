@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from rendezvous.core.vhf_fix import HeldBearing, cross_fix, ray_points
+from rendezvous.core import beliefs as bf
+from rendezvous.core.vhf_fix import HeldBearing, cross_fix, elsewhere_share, ray_points, reseed_elsewhere
 
 WHALE = np.array([400.0, 300.0])
 
@@ -40,3 +41,30 @@ def test_a_bearing_that_crosses_nothing_held_places_nothing() -> None:
     other_tag = toward((0.0, 0.0), 0.0, tag=150.1)
     assert cross_fix(rng, 2000, toward((0.0, -200.0), 40.0), [other_tag], 2000.0, 0.7) is None
     assert cross_fix(rng, 2000, toward((0.0, -200.0), 40.0), [], 2000.0, 0.7) is None
+
+
+def test_the_elsewhere_share_is_small_after_a_sharp_prediction_and_the_prior_after_none() -> None:
+    flat = float(np.log(1.0 / 360.0))  # a cloud around the receiver: every direction equally likely
+    assert abs(elsewhere_share(flat, 0.05) - 0.05) < 1e-12
+    sharp = float(np.log(1.0 / (15.0 * np.sqrt(2.0 * np.pi))))  # a 15 deg bearing right on a compact cloud
+    assert 0.0 < elsewhere_share(sharp, 0.05) < 0.01
+    assert elsewhere_share(sharp, 0.0) == 0.0
+    assert elsewhere_share(-np.inf, 0.05) == 1.0 and elsewhere_share(np.inf, 0.05) == 0.0
+
+
+def test_reseeding_gives_the_share_to_particles_along_the_ray() -> None:
+    rng = np.random.default_rng(3)
+    n = 2000
+    pos = np.array([0.0, 300.0]) + 30.0 * rng.standard_normal((n, 2))
+    cloud = bf.Cloud(pos, np.zeros((n, 2)), np.zeros(n), np.zeros(n, np.int8), 0.0, False)
+    k = reseed_elsewhere(rng, cloud, 0.1, np.zeros(2), 0.0, 5.0, 2000.0, 0.5)
+    assert k == 200
+    far = np.hypot(cloud.pos[:, 0], cloud.pos[:, 1] - 300.0) > 150.0
+    w = cloud.weights()
+    assert 0.08 < float(np.sum(w[far])) < 0.1  # the ray's share, less the part of it that falls inside the cloud
+    assert np.all(np.abs(np.degrees(np.arctan2(cloud.pos[far, 0], cloud.pos[far, 1]))) < 25.0)
+    paired = bf.init_cloud(rng, n, 0.0, np.zeros(2), 0.0, 45.0, 2.0, 500.0, 0.3, 0.5)
+    before = paired.pos.copy()
+    assert reseed_elsewhere(rng, paired, 0.1, np.zeros(2), 45.0, 5.0, 2000.0, 0.5) == 0
+    assert np.array_equal(paired.pos, before)  # mirror halves stay paired
+    assert reseed_elsewhere(rng, cloud, 1e-5, np.zeros(2), 0.0, 5.0, 2000.0, 0.5) == 0

@@ -23,7 +23,7 @@ from rendezvous.core.grouping import Cluster, Detections, group_batch
 from rendezvous.core.maneuver import BeliefView, advise, amplitudes_agree, heading_changed, mirror_to_eliminate
 from rendezvous.core.matching import NEW_GROUP_COST, amplitude_cost, assign, pair_cost
 from rendezvous.core.surfacing import DiveModel, SilenceThreshold, StatusState, on_acoustic_match, on_time, on_vhf_match
-from rendezvous.core.vhf_fix import HeldBearing, cross_fix
+from rendezvous.core.vhf_fix import HeldBearing, cross_fix, elsewhere_share, reseed_elsewhere
 
 __all__ = ["Belief", "Estimator", "EstimatorParams"]
 
@@ -429,8 +429,10 @@ class Estimator:
             if not fits or bf.bearing_inlier_log_odds(b.cloud, origin, bearing, sigma, self.p.outlier_prob) < 0.0:
                 continue
             explained = True
-            bf.update_bearing(b.cloud, origin, bearing, sigma, self.p.outlier_prob)
+            log_density = bf.update_bearing(b.cloud, origin, bearing, sigma, self.p.outlier_prob)
             bf.maybe_resample(b.cloud, self.rng, self.p.ess_fraction, self.p.resolve_weight)
+            share = elsewhere_share(log_density, self.p.vhf_elsewhere_prob)
+            reseed_elsewhere(self.rng, b.cloud, share, origin, bearing, sigma, self.p.vhf_max_range_m, b.motion.rel_sd)
             if freq_mhz is not None:
                 self._tags.setdefault(round(freq_mhz, 3), set()).add(b.key)
             before = b.state.status

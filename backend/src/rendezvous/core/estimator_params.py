@@ -185,6 +185,14 @@ class EstimatorParams:
         gt=0.0,
         le=20_000.0,
     )
+    vhf_elsewhere_prob: float = _f(
+        0.05,
+        "",
+        "prior probability, per VHF bearing a belief explains, that the tagged whale is elsewhere within range "
+        "(a range the bearings cannot see, a belief that rode with the boat): core/vhf_fix.py",
+        ge=0.0,
+        lt=1.0,
+    )
     vhf_pair_s: float = _f(
         180.0,
         "s",

@@ -6,17 +6,27 @@ tag's detection range, and that the belief meant to be it is wrong. One such bea
 whose ray crosses a held one (within both bearings' errors, widened by how far a whale swims in between) places the
 whale: particles along the new ray, weighted by the held bearing and resampled.
 
+A VHF bearing a belief does explain may still say the belief is elsewhere than the whale: from a receiver inside
+the cloud (the UAV sent to the belief) every direction fits, and a bearing carries no range. So the belief's prior
+is a mixture: with probability ``prior`` the tagged whale is anywhere within the tag's range instead (an isotropic
+hypothesis, predicted bearing density 1/360 per degree, ranges uniform along the ray as for a cross fix). Bayes
+gives that hypothesis its posterior share, and that share of the particles is re-drawn along the ray
+(`reseed_elsewhere`): small when the cloud predicted the bearing sharply, near ``prior`` when it predicted nothing.
+The next bearing, from elsewhere, weighs those particles against the rest (sensor-resetting localisation).
+
 Pure: positions in local ENU metres, compass degrees, seconds; randomness only from the Generator passed in.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
 from rendezvous.core.angles import angle_diff
+from rendezvous.core.beliefs import Cloud
 from rendezvous.core.geo import bearing_deg, destination
 
 FloatArray = NDArray[np.float64]
@@ -43,6 +53,48 @@ def ray_points(
     r = rng.uniform(MIN_RANGE_M, max(max_range_m, 2.0 * MIN_RANGE_M), n)
     e, north = destination(origin[0], origin[1], bearing + sigma_deg * rng.standard_normal(n), r)
     return np.stack([e, north], axis=1)
+
+
+def elsewhere_share(log_density_per_deg: float, prior: float) -> float:
+    """Posterior probability of the "anywhere within range" hypothesis after a bearing the belief's cloud predicted
+    with density exp(``log_density_per_deg``) (per degree, e.g. the marginal of ``beliefs.update_bearing``), when
+    its prior probability is ``prior``."""
+    if prior <= 0.0:
+        return 0.0
+    if not math.isfinite(log_density_per_deg):
+        return 1.0 if log_density_per_deg < 0.0 else 0.0
+    other = prior / 360.0
+    return other / (other + (1.0 - prior) * math.exp(min(log_density_per_deg, 700.0)))
+
+
+def reseed_elsewhere(
+    rng: np.random.Generator,
+    cloud: Cloud,
+    share: float,
+    origin: FloatArray,
+    bearing: float,
+    sigma_deg: float,
+    max_range_m: float,
+    vel_sd_mps: float,
+) -> int:
+    """Give ``share`` of a resolved cloud's weight to particles re-drawn along the bearing (`ray_points`), replacing
+    randomly chosen ones; the others keep their relative weights. Returns how many were re-drawn (none for an
+    unresolved cloud, whose halves must stay mirror-paired, or a share below half a particle)."""
+    k = round(share * cloud.n)
+    if cloud.paired or k <= 0:
+        return 0
+    k = min(k, cloud.n - 1)
+    idx = rng.choice(cloud.n, size=k, replace=False)
+    new = np.zeros(cloud.n, dtype=bool)
+    new[idx] = True
+    w = cloud.weights()
+    kept = float(np.sum(w[~new]))
+    w = np.where(new, share / k, w * (1.0 - share) / max(kept, 1e-300))
+    cloud.pos[idx] = ray_points(rng, k, origin, bearing, sigma_deg, max_range_m)
+    cloud.vel[idx] = vel_sd_mps * rng.standard_normal((k, 2))
+    cloud.logw = np.log(np.maximum(w, 1e-300))
+    cloud.logw -= np.max(cloud.logw)
+    return k
 
 
 def _fit(pos: FloatArray, held: HeldBearing, t: float, swim_mps: float) -> tuple[FloatArray, float]:
