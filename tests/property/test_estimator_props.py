@@ -1,4 +1,5 @@
-"""Property tests of the estimator (hypothesis): weights, mirror symmetry, Hungarian optimality, JSON snapshots."""
+"""Property tests of the estimator (hypothesis): weights, mirror symmetry, Hungarian optimality, JSON snapshots,
+VHF re-seeding."""
 
 from __future__ import annotations
 
@@ -13,6 +14,7 @@ from rendezvous.core import beliefs as bf
 from rendezvous.core.estimator import Estimator, EstimatorParams
 from rendezvous.core.geo import LocalFrame
 from rendezvous.core.matching import assign, objective
+from rendezvous.core.vhf_fix import reseed_elsewhere
 
 FRAME = LocalFrame(-61.41, 15.27)
 angles = st.floats(min_value=0.0, max_value=180.0, allow_nan=False)
@@ -100,3 +102,39 @@ def test_hungarian_equals_brute_force(nc: int, nb: int, seed: int, miss: float) 
     assert abs(objective(cost, res.pairs, miss) - _brute(cost, miss)) < 1e-9
     assert len({r for r, _ in res.pairs}) == len(res.pairs) == len({c for _, c in res.pairs})
     assert all(cost[r, c] < miss for r, c in res.pairs)
+
+
+@settings(max_examples=50, deadline=None)
+@given(
+    st.integers(2, 400),
+    st.floats(0.0, 1.0, allow_nan=False),
+    st.floats(0.0, 359.9),
+    st.floats(0.1, 45.0),
+    st.integers(0, 2**16),
+)
+def test_a_reseed_gives_the_ray_exactly_its_share(
+    n: int, share: float, bearing: float, sigma: float, seed: int
+) -> None:
+    """core/vhf_fix.reseed_elsewhere: finite weights, the re-drawn particles hold `share` of the weight, the rest
+    keep their relative weights, and every re-drawn particle lies within range of the receiver."""
+    rng = np.random.default_rng(seed)
+    pos = 500.0 * rng.standard_normal((n, 2))
+    logw = rng.normal(0.0, 2.0, n)
+    cloud = bf.Cloud(pos.copy(), np.zeros((n, 2)), logw.copy(), np.zeros(n, np.int8), 0.0, False)
+    before = cloud.weights()
+    k = reseed_elsewhere(rng, cloud, share, np.zeros(2), bearing, sigma, 2000.0, 0.5)
+    w = cloud.weights()
+    assert np.all(np.isfinite(cloud.logw)) and np.all(np.isfinite(cloud.pos)) and abs(float(np.sum(w)) - 1.0) < 1e-9
+    moved = np.any(cloud.pos != pos, axis=1)
+    assert int(np.sum(moved)) <= k <= n - 1
+    if k == 0:
+        assert np.array_equal(cloud.pos, pos) and np.allclose(w, before)
+        return
+    assert np.all(np.hypot(cloud.pos[moved, 0], cloud.pos[moved, 1]) <= 2000.0 + 1e-6)
+    kept = ~moved
+    if share < 1.0 - 1e-9 and np.any(kept) and float(np.sum(before[kept])) > 1e-12:
+        ratio = w[kept] / before[kept]
+        assert np.allclose(ratio, ratio[0], rtol=1e-6)  # the others' relative weights unchanged
+    if share > 1e-9 and share < 1.0 - 1e-9:
+        # a re-drawn particle can land on its own old position only by chance (never, with continuous draws)
+        assert abs(float(np.sum(w[moved])) - share) < 1e-6

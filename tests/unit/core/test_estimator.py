@@ -345,7 +345,7 @@ def test_vhf_bearings_from_a_uav_sent_to_a_wrong_belief_pull_it_out_to_the_whale
     """The UAV flies to the tagged belief, but the whale is 1 km further on: every bearing, taken from inside the
     cloud, "fits" it. The bearings say where along the ray the whale is only once some of the belief is out there
     (core/vhf_fix.py: a share of the particles re-drawn along each bearing), so the belief reaches the whale in a few
-    bearings instead of creeping ~100 m per bearing (before: 450 m off after six)."""
+    bearings instead of creeping ~100 m per bearing (before: 547 m off after six)."""
     est = _tagged_belief_300_m_north()
     whale = np.array([200.0, 1300.0])
     errors = []
