@@ -63,8 +63,19 @@ def test_reseeding_gives_the_share_to_particles_along_the_ray() -> None:
     w = cloud.weights()
     assert 0.08 < float(np.sum(w[far])) < 0.1  # the ray's share, less the part of it that falls inside the cloud
     assert np.all(np.abs(np.degrees(np.arctan2(cloud.pos[far, 0], cloud.pos[far, 1]))) < 25.0)
-    paired = bf.init_cloud(rng, n, 0.0, np.zeros(2), 0.0, 45.0, 2.0, 500.0, 0.3, 0.5)
-    before = paired.pos.copy()
-    assert reseed_elsewhere(rng, paired, 0.1, np.zeros(2), 45.0, 5.0, 2000.0, 0.5) == 0
-    assert np.array_equal(paired.pos, before)  # mirror halves stay paired
     assert reseed_elsewhere(rng, cloud, 1e-5, np.zeros(2), 0.0, 5.0, 2000.0, 0.5) == 0
+
+
+def test_an_unresolved_cloud_books_the_ray_under_its_heavier_label() -> None:
+    """Left/right unresolved, B a little heavier: only B's particles are re-drawn, A keeps all of its own, and B's
+    weight becomes 0.9 x its own + the ray's 0.1."""
+    rng = np.random.default_rng(4)
+    cloud = bf.init_cloud(rng, 2000, 0.0, np.zeros(2), 0.0, 45.0, 2.0, 500.0, 0.3, 0.5)
+    cloud.logw[cloud.label == 1] += np.log(1.5)  # A 0.4, B 0.6
+    before = cloud.pos.copy()
+    k = reseed_elsewhere(rng, cloud, 0.1, np.zeros(2), 200.0, 5.0, 2000.0, 0.5)
+    moved = np.any(cloud.pos != before, axis=1)
+    assert k == 200 and int(np.sum(moved)) == 200 and np.all(cloud.label[moved] == 1)
+    assert cloud.paired and int(np.sum(cloud.label == 0)) == int(np.sum(cloud.label == 1)) == 1000
+    wa, wb = cloud.label_weights()
+    assert abs(wa - 0.9 * 0.4) < 1e-9 and abs(wb - (0.9 * 0.6 + 0.1)) < 1e-9

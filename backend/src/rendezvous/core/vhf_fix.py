@@ -1,4 +1,5 @@
-"""VHF bearings that no belief explains: two that cross place a tagged whale the array has lost.
+"""VHF bearings that say a belief is wrong: two unexplained ones that cross place a tagged whale the array has lost;
+one a belief explains gives the "whale elsewhere" hypothesis its share.
 
 A VHF AOA outside every belief's gate says a tagged whale is at the surface somewhere along that bearing, out to the
 tag's detection range, and that the belief meant to be it is wrong. One such bearing may also be an outlier
@@ -77,19 +78,33 @@ def reseed_elsewhere(
     max_range_m: float,
     vel_sd_mps: float,
 ) -> int:
-    """Give ``share`` of a resolved cloud's weight to particles re-drawn along the bearing (`ray_points`), replacing
-    randomly chosen ones; the others keep their relative weights. Returns how many were re-drawn (none for an
-    unresolved cloud, whose halves must stay mirror-paired, or a share below half a particle)."""
+    """Give ``share`` of the cloud's weight to particles re-drawn along the bearing (`ray_points`), replacing
+    randomly chosen ones; each label's other particles keep their relative weights and (1 - share) of the label's
+    weight. Returns how many were re-drawn (none for a share below half a particle).
+
+    The hypothesis has no left/right label. In an unresolved cloud it is booked under the heavier label, re-drawing
+    only particles of that label, so each label keeps its own particles and the two halves their sizes; later
+    bearings then move weight between that label and the other, and one falls below ``resolve_weight`` as before.
+    """
     k = round(share * cloud.n)
-    if cloud.paired or k <= 0:
+    if k <= 0:
         return 0
-    k = min(k, cloud.n - 1)
-    idx = rng.choice(cloud.n, size=k, replace=False)
+    pool = np.arange(cloud.n)
+    if cloud.paired:
+        wa, wb = cloud.label_weights()
+        pool = pool[cloud.label == (0 if wa >= wb else 1)]
+    k = min(k, pool.size - 1)
+    if k <= 0:
+        return 0
+    idx = rng.choice(pool, size=k, replace=False)
     new = np.zeros(cloud.n, dtype=bool)
     new[idx] = True
     w = cloud.weights()
-    kept = float(np.sum(w[~new]))
-    w = np.where(new, share / k, w * (1.0 - share) / max(kept, 1e-300))
+    for lab in (0, 1):  # each label keeps (1 - share) of its weight, whichever of its particles were re-drawn
+        m = cloud.label == lab
+        kept = float(np.sum(w[m & ~new]))
+        w[m] *= (1.0 - share) * float(np.sum(w[m])) / max(kept, 1e-300)
+    w[new] = share / k
     cloud.pos[idx] = ray_points(rng, k, origin, bearing, sigma_deg, max_range_m)
     cloud.vel[idx] = vel_sd_mps * rng.standard_normal((k, 2))
     cloud.logw = np.log(np.maximum(w, 1e-300))
