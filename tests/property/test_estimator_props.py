@@ -122,7 +122,7 @@ def test_a_reseed_gives_the_ray_exactly_its_share(
     logw = rng.normal(0.0, 2.0, n)
     cloud = bf.Cloud(pos.copy(), np.zeros((n, 2)), logw.copy(), np.zeros(n, np.int8), 0.0, False)
     before = cloud.weights()
-    k = reseed_elsewhere(rng, cloud, share, np.zeros(2), bearing, sigma, 2000.0, 0.5)
+    k = reseed_elsewhere(rng, cloud, share, np.zeros(2), bearing, sigma, 2000.0, 0.5, 100.0)
     w = cloud.weights()
     assert np.all(np.isfinite(cloud.logw)) and np.all(np.isfinite(cloud.pos)) and abs(float(np.sum(w)) - 1.0) < 1e-9
     moved = np.any(cloud.pos != pos, axis=1)

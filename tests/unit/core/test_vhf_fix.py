@@ -57,13 +57,13 @@ def test_reseeding_gives_the_share_to_particles_along_the_ray() -> None:
     n = 2000
     pos = np.array([0.0, 300.0]) + 30.0 * rng.standard_normal((n, 2))
     cloud = bf.Cloud(pos, np.zeros((n, 2)), np.zeros(n), np.zeros(n, np.int8), 0.0, False)
-    k = reseed_elsewhere(rng, cloud, 0.1, np.zeros(2), 0.0, 5.0, 2000.0, 0.5)
+    k = reseed_elsewhere(rng, cloud, 0.1, np.zeros(2), 0.0, 5.0, 2000.0, 0.5, 100.0)
     assert k == 200
     far = np.hypot(cloud.pos[:, 0], cloud.pos[:, 1] - 300.0) > 150.0
     w = cloud.weights()
     assert 0.08 < float(np.sum(w[far])) < 0.1  # the ray's share, less the part of it that falls inside the cloud
     assert np.all(np.abs(np.degrees(np.arctan2(cloud.pos[far, 0], cloud.pos[far, 1]))) < 25.0)
-    assert reseed_elsewhere(rng, cloud, 1e-5, np.zeros(2), 0.0, 5.0, 2000.0, 0.5) == 0
+    assert reseed_elsewhere(rng, cloud, 1e-5, np.zeros(2), 0.0, 5.0, 2000.0, 0.5, 100.0) == 0
 
 
 def test_an_unresolved_cloud_books_the_ray_under_its_heavier_label() -> None:
@@ -73,7 +73,7 @@ def test_an_unresolved_cloud_books_the_ray_under_its_heavier_label() -> None:
     cloud = bf.init_cloud(rng, 2000, 0.0, np.zeros(2), 0.0, 45.0, 2.0, 500.0, 0.3, 0.5)
     cloud.logw[cloud.label == 1] += np.log(1.5)  # A 0.4, B 0.6
     before = cloud.pos.copy()
-    k = reseed_elsewhere(rng, cloud, 0.1, np.zeros(2), 200.0, 5.0, 2000.0, 0.5)
+    k = reseed_elsewhere(rng, cloud, 0.1, np.zeros(2), 200.0, 5.0, 2000.0, 0.5, 100.0)
     moved = np.any(cloud.pos != before, axis=1)
     assert k == 200 and int(np.sum(moved)) == 200 and np.all(cloud.label[moved] == 1)
     assert cloud.paired and int(np.sum(cloud.label == 0)) == int(np.sum(cloud.label == 1)) == 1000

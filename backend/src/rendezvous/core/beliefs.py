@@ -54,6 +54,10 @@ class Cloud:
     label: NDArray[np.int8]
     t: float
     paired: bool
+    held: NDArray[np.bool_] | None = None
+    """Particles of an unconfirmed "whale elsewhere" hypothesis (core/vhf_fix.py), else None."""
+    held_until: float = math.inf
+    """When that hypothesis lapses unless a later bearing weighs it (s)."""
 
     @property
     def n(self) -> int:
@@ -272,6 +276,7 @@ def resample(cloud: Cloud, rng: np.random.Generator) -> None:
         idx = _systematic(w, cloud.n, u0)
         cloud.pos, cloud.vel, cloud.label = cloud.pos[idx], cloud.vel[idx], cloud.label[idx]
         cloud.logw = np.zeros(cloud.n)
+        _carry_held(cloud, idx)
         return
     half = cloud.n // 2
     wa, wb = w[:half], w[half:]
@@ -280,6 +285,7 @@ def resample(cloud: Cloud, rng: np.random.Generator) -> None:
     ib = half + _systematic(wb, half, u0)
     idx = np.concatenate([ia, ib])
     cloud.pos, cloud.vel = cloud.pos[idx], cloud.vel[idx]
+    _carry_held(cloud, idx)
     cloud.logw = np.concatenate([np.full(half, np.log(max(sa, 1e-300))), np.full(half, np.log(max(sb, 1e-300)))])
     cloud.logw -= np.max(cloud.logw)
 
@@ -294,6 +300,15 @@ def eliminate(cloud: Cloud, label: int, rng: np.random.Generator) -> None:
     cloud.pos, cloud.vel, cloud.label = cloud.pos[idx], cloud.vel[idx], cloud.label[idx]
     cloud.logw = np.zeros(cloud.n)
     cloud.paired = False
+    _carry_held(cloud, idx)
+
+
+def _carry_held(cloud: Cloud, idx: NDArray[np.intp]) -> None:
+    """Resampled particles keep their "held" mark; none left marked, no hypothesis left."""
+    if cloud.held is not None:
+        cloud.held = cloud.held[idx]
+        if not np.any(cloud.held):
+            cloud.held, cloud.held_until = None, math.inf
 
 
 def maybe_resample(cloud: Cloud, rng: np.random.Generator, ess_fraction: float, resolve_weight: float) -> None:
@@ -318,9 +333,12 @@ class Candidate:
     sd_m: float
 
 
-def candidates(cloud: Cloud, min_weight: float = 0.0) -> list[Candidate]:
-    """Weighted mean and spread of each hypothesis, heaviest first; weights renormalised to sum 1."""
+def candidates(cloud: Cloud, min_weight: float = 0.0, confirmed: bool = False) -> list[Candidate]:
+    """Weighted mean and spread of each hypothesis, heaviest first; weights renormalised to sum 1. ``confirmed``:
+    leave out the particles of a held (unconfirmed) "whale elsewhere" hypothesis, when anything else has weight."""
     w = cloud.weights()
+    if confirmed and cloud.held is not None and float(np.sum(w[~cloud.held])) > 0.0:
+        w = np.where(cloud.held, 0.0, w)
     out: list[Candidate] = []
     for lab in (0, 1):
         m = cloud.label == lab

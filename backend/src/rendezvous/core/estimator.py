@@ -23,7 +23,7 @@ from rendezvous.core.grouping import Cluster, Detections, group_batch
 from rendezvous.core.maneuver import BeliefView, advise, amplitudes_agree, heading_changed, mirror_to_eliminate
 from rendezvous.core.matching import NEW_GROUP_COST, amplitude_cost, assign, pair_cost
 from rendezvous.core.surfacing import DiveModel, SilenceThreshold, StatusState, on_acoustic_match, on_time, on_vhf_match
-from rendezvous.core.vhf_fix import HeldBearing, cross_fix, elsewhere_share, reseed_elsewhere
+from rendezvous.core.vhf_fix import HeldBearing, cross_fix, elsewhere_share, lapse_elsewhere, reseed_elsewhere
 
 __all__ = ["Belief", "Estimator", "EstimatorParams"]
 
@@ -116,6 +116,7 @@ class Estimator:
         bf.predict(
             b.cloud, t, np.array([e[0], n[0]]), np.array([e[1], n[1]]), disp, float(h[1]), self._motion_now(b), self.rng
         )
+        lapse_elsewhere(b.cloud, t, self.rng)
 
     # ------------------------------------------------------------------ inputs
     def on_boat_fix(self, t: float, lon: float, lat: float) -> None:
@@ -252,7 +253,10 @@ class Estimator:
             and b.cloud.paired
             and amplitudes_agree(c.amplitude_db, b.amplitude_db, self.p.amplitude_scale_db)
         ):
-            pred = {k.label: float(bf.axis_angles(_point(k), here, c.heading_deg)[0]) for k in bf.candidates(b.cloud)}
+            pred = {
+                k.label: float(bf.axis_angles(_point(k), here, c.heading_deg)[0])
+                for k in bf.candidates(b.cloud, confirmed=True)
+            }
             drop = mirror_to_eliminate(pred, c.axis_deg, self.p.gate_deg)
             if drop is not None:
                 bf.eliminate(b.cloud, drop, self.rng)
@@ -432,7 +436,17 @@ class Estimator:
             log_density = bf.update_bearing(b.cloud, origin, bearing, sigma, self.p.outlier_prob)
             bf.maybe_resample(b.cloud, self.rng, self.p.ess_fraction, self.p.resolve_weight)
             share = elsewhere_share(log_density, self.p.vhf_elsewhere_prob)
-            reseed_elsewhere(self.rng, b.cloud, share, origin, bearing, sigma, self.p.vhf_max_range_m, b.motion.rel_sd)
+            reseed_elsewhere(
+                self.rng,
+                b.cloud,
+                share,
+                origin,
+                bearing,
+                sigma,
+                self.p.vhf_max_range_m,
+                b.motion.rel_sd,
+                t + self.p.vhf_pair_s,
+            )
             if freq_mhz is not None:
                 self._tags.setdefault(round(freq_mhz, 3), set()).add(b.key)
             before = b.state.status
@@ -616,7 +630,7 @@ class Estimator:
 
     def _candidates(self, b: Belief) -> list[dict[str, float]]:
         assert self.frame is not None
-        cands = bf.candidates(b.cloud)
+        cands = bf.candidates(b.cloud, confirmed=True)  # a held hypothesis shows in the particles only
         lon, lat = self.frame.to_lonlat(np.array([k.east for k in cands]), np.array([k.north for k in cands]))
         ws = [round(k.weight, 6) for k in cands]
         ws[-1] = round(1.0 - sum(ws[:-1]), 6)
@@ -661,7 +675,7 @@ class Estimator:
         for b in self.beliefs:
             if b.id is None:
                 continue
-            k = bf.candidates(b.cloud)
+            k = bf.candidates(b.cloud, confirmed=True)
             bimodal = len(k) > 1 and k[1].weight >= 0.1
             views.append(BeliefView(b.id, k[0].east, k[0].north, bimodal, b.amplitude_db, b.state.status == "vocal"))
         return advise(t, boat, heading, views, self.p.turn_deg, self.p.low_amplitude_db)

@@ -27,7 +27,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from rendezvous.core.angles import angle_diff
-from rendezvous.core.beliefs import Cloud
+from rendezvous.core.beliefs import Cloud, resample
 from rendezvous.core.geo import bearing_deg, destination
 
 FloatArray = NDArray[np.float64]
@@ -77,6 +77,7 @@ def reseed_elsewhere(
     sigma_deg: float,
     max_range_m: float,
     vel_sd_mps: float,
+    until: float,
 ) -> int:
     """Give ``share`` of the cloud's weight to particles re-drawn along the bearing (`ray_points`), replacing
     randomly chosen ones; each label's other particles keep their relative weights and (1 - share) of the label's
@@ -85,7 +86,12 @@ def reseed_elsewhere(
     The hypothesis has no left/right label. In an unresolved cloud it is booked under the heavier label, re-drawing
     only particles of that label, so each label keeps its own particles and the two halves their sizes; later
     bearings then move weight between that label and the other, and one falls below ``resolve_weight`` as before.
+
+    One bearing alone may be an outlier, as for a cross fix: the re-drawn particles are held until ``until`` (s),
+    and `lapse_elsewhere` drops them then unless a later bearing has weighed them. Call this after weighing the
+    cloud by the bearing: any particles held from an earlier bearing have now been weighed, and stay as ordinary.
     """
+    cloud.held, cloud.held_until = None, math.inf
     k = round(share * cloud.n)
     if k <= 0:
         return 0
@@ -109,7 +115,24 @@ def reseed_elsewhere(
     cloud.vel[idx] = vel_sd_mps * rng.standard_normal((k, 2))
     cloud.logw = np.log(np.maximum(w, 1e-300))
     cloud.logw -= np.max(cloud.logw)
+    cloud.held, cloud.held_until = new, until
     return k
+
+
+def lapse_elsewhere(cloud: Cloud, t: float, rng: np.random.Generator) -> bool:
+    """At or after ``cloud.held_until``, drop the held particles of an unconfirmed hypothesis: the rest of the cloud
+    (the belief as it was, conditioned on the bearing) is resampled into their places. True when it did."""
+    if cloud.held is None or t < cloud.held_until:
+        return False
+    w = cloud.weights()
+    w[cloud.held] = 0.0
+    cloud.held, cloud.held_until = None, math.inf
+    if not np.any(w > 0.0) or (cloud.paired and min(float(np.sum(w[cloud.label == lab])) for lab in (0, 1)) <= 0.0):
+        return False  # nothing else to keep (a hypothesis booked as the whole cloud, or a whole label): keep it
+    cloud.logw = np.log(np.maximum(w, 1e-300))
+    cloud.logw[w <= 0.0] = -np.inf
+    resample(cloud, rng)
+    return True
 
 
 def _fit(pos: FloatArray, held: HeldBearing, t: float, swim_mps: float) -> tuple[FloatArray, float]:
