@@ -359,6 +359,34 @@ def test_vhf_bearings_from_a_uav_sent_to_a_wrong_belief_pull_it_out_to_the_whale
     assert errors[0] > 700.0 and min(errors[3:]) < 150.0, errors
 
 
+def test_a_lone_vhf_bearing_from_inside_the_belief_moves_nothing_and_its_ray_lapses() -> None:
+    """One bearing from the UAV over the belief (it says nothing of range): the published belief is the one without
+    the "elsewhere" hypothesis while its re-drawn particles wait vhf_pair_s for a second bearing; none comes, and
+    they are gone (the engineered traces' UAV bearings come one per flight: each had moved the belief 45-110 m out
+    along it for minutes)."""
+    est, plain = _tagged_belief_300_m_north(), _tagged_belief_300_m_north()
+    plain.p = plain.p.replace(vhf_elsewhere_prob=0.0)  # the same belief without the hypothesis
+    lon, lat = FRAME.to_lonlat(0.0, 300.0)
+    t = 10.0 + EstimatorParams().vhf_pair_s + 40.0  # the tagging bearing's own hypothesis has lapsed
+    for e in (est, plain):
+        e.on_vhf(t, float(lon), float(lat), 20.0, 15.0, 148.7)
+    (b,) = est.beliefs
+    assert b.cloud.held is not None and int(np.sum(b.cloud.held)) > 0
+    assert float(np.hypot(*(_top(est, t)[2] - _top(plain, t)[2]))) < 10.0
+
+    def far_on_ray(e: Estimator) -> int:  # particles out along this bearing, 800 m and more from the UAV
+        d = e.beliefs[0].cloud.pos - np.array([0.0, 300.0])
+        brg = np.degrees(np.arctan2(d[:, 0], d[:, 1]))
+        return int(np.sum((np.hypot(d[:, 0], d[:, 1]) > 800.0) & (np.abs(brg - 20.0) < 10.0)))
+
+    assert far_on_ray(est) > 50 and far_on_ray(plain) == 0
+    t_end = t + EstimatorParams().vhf_pair_s + 10.0
+    for e in (est, plain):
+        e.on_clock(t_end)
+    assert b.cloud.held is None  # lapsed: what is left is the belief without the hypothesis
+    assert float(np.hypot(*(_top(est, t_end)[2] - _top(plain, t_end)[2]))) < 10.0
+
+
 def test_crossing_vhf_bearings_with_no_belief_start_one() -> None:
     est = Estimator(EstimatorParams(), np.random.default_rng(0))
     lon, lat = FRAME.to_lonlat(0.0, 0.0)

@@ -5,7 +5,14 @@ from __future__ import annotations
 import numpy as np
 
 from rendezvous.core import beliefs as bf
-from rendezvous.core.vhf_fix import HeldBearing, cross_fix, elsewhere_share, ray_points, reseed_elsewhere
+from rendezvous.core.vhf_fix import (
+    HeldBearing,
+    cross_fix,
+    elsewhere_share,
+    lapse_elsewhere,
+    ray_points,
+    reseed_elsewhere,
+)
 
 WHALE = np.array([400.0, 300.0])
 
@@ -79,3 +86,40 @@ def test_an_unresolved_cloud_books_the_ray_under_its_heavier_label() -> None:
     assert cloud.paired and int(np.sum(cloud.label == 0)) == int(np.sum(cloud.label == 1)) == 1000
     wa, wb = cloud.label_weights()
     assert abs(wa - 0.9 * 0.4) < 1e-9 and abs(wb - (0.9 * 0.6 + 0.1)) < 1e-9
+
+
+def _held_cloud(rng: np.random.Generator) -> tuple[bf.Cloud, list[bf.Candidate]]:
+    """A compact resolved cloud 300 m north, a 10 % elsewhere share re-drawn along a bearing east, held until 100 s."""
+    n = 2000
+    pos = np.array([0.0, 300.0]) + 30.0 * rng.standard_normal((n, 2))
+    cloud = bf.Cloud(pos, np.zeros((n, 2)), np.zeros(n), np.zeros(n, np.int8), 0.0, False)
+    before = bf.candidates(cloud)
+    assert reseed_elsewhere(rng, cloud, 0.1, np.array([0.0, 300.0]), 90.0, 5.0, 2000.0, 0.5, 100.0) == 200
+    return cloud, before
+
+
+def test_a_held_hypothesis_stays_out_of_the_candidates_and_lapses_unconfirmed() -> None:
+    rng = np.random.default_rng(5)
+    cloud, before = _held_cloud(rng)
+    (full,) = bf.candidates(cloud)
+    (conf,) = bf.candidates(cloud, confirmed=True)
+    assert full.east > 50.0  # the ray (mean ~1 km east) pulls the whole cloud's mean
+    assert abs(conf.east - before[0].east) < 5.0 and abs(conf.north - before[0].north) < 5.0
+    bf.resample(cloud, rng)  # resampling carries the mark with the particles
+    assert cloud.held is not None and np.all(cloud.pos[cloud.held, 0] > 0.0)
+    assert not lapse_elsewhere(cloud, 99.0, rng) and cloud.held is not None
+    assert lapse_elsewhere(cloud, 100.0, rng) and cloud.held is None
+    assert float(np.max(np.hypot(cloud.pos[:, 0], cloud.pos[:, 1] - 300.0))) < 200.0  # no ray particle left
+
+
+def test_a_later_bearing_confirms_a_held_hypothesis() -> None:
+    """Re-seeding after the next bearing (which has weighed the held particles) keeps them as ordinary ones."""
+    rng = np.random.default_rng(6)
+    cloud, _ = _held_cloud(rng)
+    assert cloud.held is not None
+    bf.update_bearing(cloud, np.array([1000.0, 0.0]), 0.0, 5.0, 0.05)  # from 1 km east, pointing north
+    assert reseed_elsewhere(rng, cloud, 0.0, np.array([1000.0, 0.0]), 0.0, 5.0, 2000.0, 0.5, 140.0) == 0
+    assert cloud.held is None and not lapse_elsewhere(cloud, 1000.0, rng)
+    (k,) = bf.candidates(cloud, confirmed=True)
+    # the ray's particles near (1000, 300) took most of the weight (the old cloud is an outlier to this bearing)
+    assert k.east > 500.0
