@@ -98,18 +98,18 @@ def _held_cloud(rng: np.random.Generator) -> tuple[bf.Cloud, list[bf.Candidate]]
     return cloud, before
 
 
-def test_a_held_hypothesis_stays_out_of_the_candidates_and_lapses_unconfirmed() -> None:
+def test_a_held_hypothesis_lapses_unconfirmed() -> None:
     rng = np.random.default_rng(5)
     cloud, before = _held_cloud(rng)
     (full,) = bf.candidates(cloud)
-    (conf,) = bf.candidates(cloud, confirmed=True)
-    assert full.east > 50.0  # the ray (mean ~1 km east) pulls the whole cloud's mean
-    assert abs(conf.east - before[0].east) < 5.0 and abs(conf.north - before[0].north) < 5.0
+    assert full.east > 50.0  # while held, the ray (mean ~1 km east) pulls the mean: the UAV may go and look
     bf.resample(cloud, rng)  # resampling carries the mark with the particles
     assert cloud.held is not None and np.all(cloud.pos[cloud.held, 0] > 0.0)
     assert not lapse_elsewhere(cloud, 99.0, rng) and cloud.held is not None
     assert lapse_elsewhere(cloud, 100.0, rng) and cloud.held is None
     assert float(np.max(np.hypot(cloud.pos[:, 0], cloud.pos[:, 1] - 300.0))) < 200.0  # no ray particle left
+    (after,) = bf.candidates(cloud)
+    assert abs(after.east - before[0].east) < 5.0 and abs(after.north - before[0].north) < 5.0
 
 
 def test_a_later_bearing_confirms_a_held_hypothesis() -> None:
@@ -120,6 +120,6 @@ def test_a_later_bearing_confirms_a_held_hypothesis() -> None:
     bf.update_bearing(cloud, np.array([1000.0, 0.0]), 0.0, 5.0, 0.05)  # from 1 km east, pointing north
     assert reseed_elsewhere(rng, cloud, 0.0, np.array([1000.0, 0.0]), 0.0, 5.0, 2000.0, 0.5, 140.0) == 0
     assert cloud.held is None and not lapse_elsewhere(cloud, 1000.0, rng)
-    (k,) = bf.candidates(cloud, confirmed=True)
+    (k,) = bf.candidates(cloud)
     # the ray's particles near (1000, 300) took most of the weight (the old cloud is an outlier to this bearing)
     assert k.east > 500.0

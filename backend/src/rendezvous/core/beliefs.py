@@ -333,12 +333,9 @@ class Candidate:
     sd_m: float
 
 
-def candidates(cloud: Cloud, min_weight: float = 0.0, confirmed: bool = False) -> list[Candidate]:
-    """Weighted mean and spread of each hypothesis, heaviest first; weights renormalised to sum 1. ``confirmed``:
-    leave out the particles of a held (unconfirmed) "whale elsewhere" hypothesis, when anything else has weight."""
+def candidates(cloud: Cloud, min_weight: float = 0.0) -> list[Candidate]:
+    """Weighted mean and spread of each hypothesis, heaviest first; weights renormalised to sum 1."""
     w = cloud.weights()
-    if confirmed and cloud.held is not None and float(np.sum(w[~cloud.held])) > 0.0:
-        w = np.where(cloud.held, 0.0, w)
     out: list[Candidate] = []
     for lab in (0, 1):
         m = cloud.label == lab

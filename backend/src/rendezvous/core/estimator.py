@@ -253,10 +253,7 @@ class Estimator:
             and b.cloud.paired
             and amplitudes_agree(c.amplitude_db, b.amplitude_db, self.p.amplitude_scale_db)
         ):
-            pred = {
-                k.label: float(bf.axis_angles(_point(k), here, c.heading_deg)[0])
-                for k in bf.candidates(b.cloud, confirmed=True)
-            }
+            pred = {k.label: float(bf.axis_angles(_point(k), here, c.heading_deg)[0]) for k in bf.candidates(b.cloud)}
             drop = mirror_to_eliminate(pred, c.axis_deg, self.p.gate_deg)
             if drop is not None:
                 bf.eliminate(b.cloud, drop, self.rng)
@@ -630,7 +627,7 @@ class Estimator:
 
     def _candidates(self, b: Belief) -> list[dict[str, float]]:
         assert self.frame is not None
-        cands = bf.candidates(b.cloud, confirmed=True)  # a held hypothesis shows in the particles only
+        cands = bf.candidates(b.cloud)
         lon, lat = self.frame.to_lonlat(np.array([k.east for k in cands]), np.array([k.north for k in cands]))
         ws = [round(k.weight, 6) for k in cands]
         ws[-1] = round(1.0 - sum(ws[:-1]), 6)
@@ -675,7 +672,7 @@ class Estimator:
         for b in self.beliefs:
             if b.id is None:
                 continue
-            k = bf.candidates(b.cloud, confirmed=True)
+            k = bf.candidates(b.cloud)
             bimodal = len(k) > 1 and k[1].weight >= 0.1
             views.append(BeliefView(b.id, k[0].east, k[0].north, bimodal, b.amplitude_db, b.state.status == "vocal"))
         return advise(t, boat, heading, views, self.p.turn_deg, self.p.low_amplitude_db)
