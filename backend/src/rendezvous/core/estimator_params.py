@@ -196,7 +196,8 @@ class EstimatorParams:
     vhf_pair_s: float = _f(
         180.0,
         "s",
-        "a VHF bearing no belief explains waits this long for a second that crosses it (one alone may be an outlier)",
+        "a VHF bearing no belief explains waits this long for a second that crosses it, and the 'whale elsewhere' "
+        "particles of one a belief explains for a second that weighs them (one alone may be an outlier)",
         gt=0.0,
         le=3600.0,
     )
