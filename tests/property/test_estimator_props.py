@@ -14,7 +14,7 @@ from rendezvous.core import beliefs as bf
 from rendezvous.core.estimator import Estimator, EstimatorParams
 from rendezvous.core.geo import LocalFrame
 from rendezvous.core.matching import assign, objective
-from rendezvous.core.vhf_fix import reseed_elsewhere
+from rendezvous.core.vhf_fix import HeldBearing, ray_points, reseed_elsewhere, track_bearing
 
 FRAME = LocalFrame(-61.41, 15.27)
 angles = st.floats(min_value=0.0, max_value=180.0, allow_nan=False)
@@ -116,13 +116,15 @@ def test_a_reseed_gives_the_ray_exactly_its_share(
     n: int, share: float, bearing: float, sigma: float, seed: int
 ) -> None:
     """core/vhf_fix.reseed_elsewhere: finite weights, the re-drawn particles hold `share` of the weight, the rest
-    keep their relative weights, and every re-drawn particle lies within range of the receiver."""
+    keep their relative weights, and every re-drawn particle is one of the source's (here within range of the
+    receiver)."""
     rng = np.random.default_rng(seed)
     pos = 500.0 * rng.standard_normal((n, 2))
     logw = rng.normal(0.0, 2.0, n)
     cloud = bf.Cloud(pos.copy(), np.zeros((n, 2)), logw.copy(), np.zeros(n, np.int8), 0.0, False)
     before = cloud.weights()
-    k = reseed_elsewhere(rng, cloud, share, np.zeros(2), bearing, sigma, 2000.0, 0.5, 100.0)
+    source = ray_points(rng, 1000, np.zeros(2), bearing, sigma, 2000.0)  # a fresh track: its first ray
+    k = reseed_elsewhere(rng, cloud, share, source, 0.5, 100.0)
     w = cloud.weights()
     assert np.all(np.isfinite(cloud.logw)) and np.all(np.isfinite(cloud.pos)) and abs(float(np.sum(w)) - 1.0) < 1e-9
     moved = np.any(cloud.pos != pos, axis=1)
@@ -138,3 +140,39 @@ def test_a_reseed_gives_the_ray_exactly_its_share(
     if share > 1e-9 and share < 1.0 - 1e-9:
         # a re-drawn particle can land on its own old position only by chance (never, with continuous draws)
         assert abs(float(np.sum(w[moved])) - share) < 1e-6
+
+
+@settings(max_examples=50, deadline=None)
+@given(
+    st.lists(
+        st.tuples(
+            st.floats(0.0, 400.0),  # seconds since the bearing before
+            st.floats(-1500.0, 1500.0),
+            st.floats(-1500.0, 1500.0),
+            st.floats(0.0, 359.9),
+            st.floats(0.1, 45.0),
+            st.sampled_from([148.7, 150.1, None]),
+        ),
+        min_size=1,
+        max_size=6,
+    ),
+    st.integers(0, 2**16),
+)
+def test_a_vhf_track_stays_finite_and_counts_its_run_of_bearings(
+    bearings: list[tuple[float, float, float, float, float, float | None]], seed: int
+) -> None:
+    """core/vhf_fix.track_bearing, any run of bearings: n finite points within range of the first receiver plus the
+    swims since, a finite predicted density, and a count that grows by one or starts again at 1 (new serial)."""
+    rng = np.random.default_rng(seed)
+    track, t = None, 0.0
+    for k, (gap, e, n, brg, sigma, tag) in enumerate(bearings):
+        t += gap
+        new, log_d = track_bearing(
+            rng, track, HeldBearing(t, np.array([e, n]), brg, sigma, tag), 300, 2000.0, 0.7, 0.05, 180.0, k + 1
+        )
+        assert new.pos.shape == (300, 2) and np.all(np.isfinite(new.pos)) and np.isfinite(log_d)
+        if track is not None and new.n_bearings == track.n_bearings + 1:
+            assert new.serial == track.serial and new.tag == tag and gap <= 180.0
+        else:
+            assert new.n_bearings == 1 and new.serial == k + 1 and log_d == -np.log(360.0)
+        track = new

@@ -344,8 +344,10 @@ def test_vhf_bearings_inside_the_gate_that_miss_the_whole_cloud_are_held_and_cro
 def test_vhf_bearings_from_a_uav_sent_to_a_wrong_belief_pull_it_out_to_the_whale() -> None:
     """The UAV flies to the tagged belief, but the whale is 1 km further on: every bearing, taken from inside the
     cloud, "fits" it. The bearings say where along the ray the whale is only once some of the belief is out there
-    (core/vhf_fix.py: a share of the particles re-drawn along each bearing), so the belief reaches the whale in a few
-    bearings instead of creeping ~100 m per bearing (before: 547 m off after six)."""
+    (core/vhf_fix.py: a share of the particles re-drawn from the tag's VHF-only track, the share growing as the track
+    predicts the bearings better than the belief), so the belief reaches the whale in a few bearings instead of
+    creeping ~100 m per bearing (with no hypothesis: 547 m off after six; with one re-drawn along each lone bearing:
+    208 / 69 / 96 m after the fourth to the sixth)."""
     est = _tagged_belief_300_m_north()
     whale = np.array([200.0, 1300.0])
     errors = []
@@ -356,7 +358,7 @@ def test_vhf_bearings_from_a_uav_sent_to_a_wrong_belief_pull_it_out_to_the_whale
         d = whale - uav
         est.on_vhf(t, float(lon), float(lat), float(np.degrees(np.arctan2(d[0], d[1])) % 360.0), 15.0, 148.7)
         errors.append(float(np.hypot(*(_top(est, t)[2] - whale))))
-    assert errors[0] > 700.0 and min(errors[3:]) < 150.0, errors
+    assert errors[0] > 700.0 and max(errors[3:]) < 100.0, errors
 
 
 def test_a_lone_vhf_bearing_from_inside_the_belief_lapses_unconfirmed() -> None:

@@ -1,4 +1,5 @@
-"""Placing a tagged whale from two crossing VHF bearings that no belief explained (core/vhf_fix.py)."""
+"""VHF bearings that say a belief is wrong (core/vhf_fix.py): two unexplained ones that cross place a tagged whale;
+explained ones give the "whale elsewhere" hypothesis, the tag's VHF-only track, its share."""
 
 from __future__ import annotations
 
@@ -6,12 +7,17 @@ import numpy as np
 
 from rendezvous.core import beliefs as bf
 from rendezvous.core.vhf_fix import (
+    LOG_ISOTROPIC,
     HeldBearing,
     cross_fix,
+    drop_held,
+    elsewhere_odds,
     elsewhere_share,
     lapse_elsewhere,
     ray_points,
     reseed_elsewhere,
+    share_of,
+    track_bearing,
 )
 
 WHALE = np.array([400.0, 300.0])
@@ -64,13 +70,13 @@ def test_reseeding_gives_the_share_to_particles_along_the_ray() -> None:
     n = 2000
     pos = np.array([0.0, 300.0]) + 30.0 * rng.standard_normal((n, 2))
     cloud = bf.Cloud(pos, np.zeros((n, 2)), np.zeros(n), np.zeros(n, np.int8), 0.0, False)
-    k = reseed_elsewhere(rng, cloud, 0.1, np.zeros(2), 0.0, 5.0, 2000.0, 0.5, 100.0)
+    k = reseed_elsewhere(rng, cloud, 0.1, ray_points(rng, 2000, np.zeros(2), 0.0, 5.0, 2000.0), 0.5, 100.0)
     assert k == 200
     far = np.hypot(cloud.pos[:, 0], cloud.pos[:, 1] - 300.0) > 150.0
     w = cloud.weights()
     assert 0.08 < float(np.sum(w[far])) < 0.1  # the ray's share, less the part of it that falls inside the cloud
     assert np.all(np.abs(np.degrees(np.arctan2(cloud.pos[far, 0], cloud.pos[far, 1]))) < 25.0)
-    assert reseed_elsewhere(rng, cloud, 1e-5, np.zeros(2), 0.0, 5.0, 2000.0, 0.5, 100.0) == 0
+    assert reseed_elsewhere(rng, cloud, 1e-5, cloud.pos, 0.5, 100.0) == 0
 
 
 def test_an_unresolved_cloud_books_the_ray_under_its_heavier_label() -> None:
@@ -80,7 +86,7 @@ def test_an_unresolved_cloud_books_the_ray_under_its_heavier_label() -> None:
     cloud = bf.init_cloud(rng, 2000, 0.0, np.zeros(2), 0.0, 45.0, 2.0, 500.0, 0.3, 0.5)
     cloud.logw[cloud.label == 1] += np.log(1.5)  # A 0.4, B 0.6
     before = cloud.pos.copy()
-    k = reseed_elsewhere(rng, cloud, 0.1, np.zeros(2), 200.0, 5.0, 2000.0, 0.5, 100.0)
+    k = reseed_elsewhere(rng, cloud, 0.1, ray_points(rng, 2000, np.zeros(2), 200.0, 5.0, 2000.0), 0.5, 100.0)
     moved = np.any(cloud.pos != before, axis=1)
     assert k == 200 and int(np.sum(moved)) == 200 and np.all(cloud.label[moved] == 1)
     assert cloud.paired and int(np.sum(cloud.label == 0)) == int(np.sum(cloud.label == 1)) == 1000
@@ -88,13 +94,14 @@ def test_an_unresolved_cloud_books_the_ray_under_its_heavier_label() -> None:
     assert abs(wa - 0.9 * 0.4) < 1e-9 and abs(wb - (0.9 * 0.6 + 0.1)) < 1e-9
 
 
-def _held_cloud(rng: np.random.Generator) -> tuple[bf.Cloud, list[bf.Candidate]]:
+def _held_cloud(rng: np.random.Generator, confirmed: bool = False) -> tuple[bf.Cloud, list[bf.Candidate]]:
     """A compact resolved cloud 300 m north, a 10 % elsewhere share re-drawn along a bearing east, held until 100 s."""
     n = 2000
     pos = np.array([0.0, 300.0]) + 30.0 * rng.standard_normal((n, 2))
     cloud = bf.Cloud(pos, np.zeros((n, 2)), np.zeros(n), np.zeros(n, np.int8), 0.0, False)
     before = bf.candidates(cloud)
-    assert reseed_elsewhere(rng, cloud, 0.1, np.array([0.0, 300.0]), 90.0, 5.0, 2000.0, 0.5, 100.0) == 200
+    ray = ray_points(rng, n, np.array([0.0, 300.0]), 90.0, 5.0, 2000.0)
+    assert reseed_elsewhere(rng, cloud, 0.1, ray, 0.5, 100.0, confirmed) == 200
     return cloud, before
 
 
@@ -112,14 +119,70 @@ def test_a_held_hypothesis_lapses_unconfirmed() -> None:
     assert abs(after.east - before[0].east) < 5.0 and abs(after.north - before[0].north) < 5.0
 
 
-def test_a_later_bearing_confirms_a_held_hypothesis() -> None:
-    """Re-seeding after the next bearing (which has weighed the held particles) keeps them as ordinary ones."""
+def test_a_confirmed_hypothesis_stays_when_its_hold_ends() -> None:
+    """Held particles re-drawn from a track of two bearings or more become ordinary particles at the end of the hold;
+    `drop_held` (what the next bearing does first) removes them whatever they are."""
     rng = np.random.default_rng(6)
-    cloud, _ = _held_cloud(rng)
-    assert cloud.held is not None
-    bf.update_bearing(cloud, np.array([1000.0, 0.0]), 0.0, 5.0, 0.05)  # from 1 km east, pointing north
-    assert reseed_elsewhere(rng, cloud, 0.0, np.array([1000.0, 0.0]), 0.0, 5.0, 2000.0, 0.5, 140.0) == 0
-    assert cloud.held is None and not lapse_elsewhere(cloud, 1000.0, rng)
+    cloud, _ = _held_cloud(rng, confirmed=True)
+    (held,) = bf.candidates(cloud)
+    assert not lapse_elsewhere(cloud, 100.0, rng) and cloud.held is None
+    (after,) = bf.candidates(cloud)
+    assert after.east == held.east and after.north == held.north
+    cloud, before = _held_cloud(rng, confirmed=True)
+    assert drop_held(cloud, rng) and cloud.held is None
     (k,) = bf.candidates(cloud)
-    # the ray's particles near (1000, 300) took most of the weight (the old cloud is an outlier to this bearing)
-    assert k.east > 500.0
+    assert abs(k.east - before[0].east) < 5.0 and abs(k.north - before[0].north) < 5.0
+
+
+def _along(origin: tuple[float, float], t: float, sigma: float = 3.0, tag: float | None = 148.7) -> HeldBearing:
+    v = toward(origin, t, tag)
+    return HeldBearing(v.t, v.origin, v.bearing_deg, sigma, tag)
+
+
+def _track(*bearings: HeldBearing, seed: int = 7, pair_s: float = 180.0):  # type: ignore[no-untyped-def]
+    rng = np.random.default_rng(seed)
+    track, logs = None, []
+    for k, v in enumerate(bearings):
+        track, log_d = track_bearing(rng, track, v, 4000, 2000.0, 0.7, 0.05, pair_s, k + 1)
+        logs.append(log_d)
+    assert track is not None
+    return track, logs
+
+
+def test_a_track_starts_as_the_ray_and_crossing_bearings_locate_the_whale() -> None:
+    """First bearing: points all along its ray, predicted as from anywhere (1/360 per degree). Bearings from 300 m
+    and 600 m east, 40 and 80 s later, cross at the whale: the track locates it to a few tens of metres, and
+    predicted each of them better than 1/360: the second as a ray seen side-on, the third sharply."""
+    track, logs = _track(_along((0.0, 0.0), 0.0))
+    r = np.hypot(track.pos[:, 0], track.pos[:, 1])
+    assert track.n_bearings == 1 and logs == [LOG_ISOTROPIC] and float(np.ptp(r)) > 1500.0
+    track, logs = _track(_along((0.0, 0.0), 0.0), _along((300.0, 0.0), 40.0), _along((600.0, 0.0), 80.0))
+    assert track.n_bearings == 3 and track.serial == 1 and track.t == 80.0
+    assert float(np.hypot(*(np.mean(track.pos, axis=0) - WHALE))) < 30.0
+    assert logs[1] > LOG_ISOTROPIC + 0.5 and logs[2] > logs[1] + 1.0, logs
+
+
+def test_a_track_starts_again_after_a_gap_another_tag_or_a_bearing_it_cannot_explain() -> None:
+    late, _ = _track(_along((0.0, 0.0), 0.0), _along((300.0, 0.0), 200.0))
+    assert late.n_bearings == 1 and late.serial == 2  # 200 s > pair_s: the first bearing is forgotten
+    other, logs = _track(_along((0.0, 0.0), 0.0), _along((300.0, 0.0), 40.0, tag=150.1))
+    assert other.n_bearings == 1 and other.serial == 2 and logs[1] == LOG_ISOTROPIC
+    away = toward((300.0, 0.0), 40.0, off_deg=180.0)  # points away from where the first one looks
+    wrong, logs = _track(_along((0.0, 0.0), 0.0), away)
+    assert wrong.n_bearings == 1 and wrong.serial == 2 and logs[1] == LOG_ISOTROPIC
+
+
+def test_the_elsewhere_odds_add_up_over_a_track() -> None:
+    """First bearing: the prior odds times the density ratio. Each later one: the belief still right may go wrong
+    first (P(elsewhere) = 1 - (1 - prior)(1 - P_before)), then the ratio again. No prior, no hypothesis."""
+    d0, d1 = float(np.log(0.002)), float(np.log(0.02))
+    first = elsewhere_odds(d0, 0.05)
+    assert abs(first - (np.log(0.05 / 0.95) + LOG_ISOTROPIC - d0)) < 1e-12
+    second = elsewhere_odds(d0, 0.05, d1, first)
+    p = 1.0 - 0.95 * (1.0 - share_of(first))
+    assert abs(second - (np.log(p / (1.0 - p)) + d1 - d0)) < 1e-9
+    assert abs(elsewhere_odds(d0, 0.05, d1, -800.0) - (first - LOG_ISOTROPIC + d1)) < 1e-9  # right before: the prior
+    assert elsewhere_odds(d0, 0.05, d1, 800.0) > 700.0  # certainly elsewhere before: it stays so
+    assert abs(share_of(second) - 1.0 / (1.0 + np.exp(-second))) < 1e-12
+    assert share_of(-800.0) == 0.0 and share_of(800.0) == 1.0
+    assert elsewhere_odds(d0, 0.0, d1, first) == -np.inf

@@ -57,7 +57,9 @@ class Cloud:
     held: NDArray[np.bool_] | None = None
     """Particles of an unconfirmed "whale elsewhere" hypothesis (core/vhf_fix.py), else None."""
     held_until: float = math.inf
-    """When that hypothesis lapses unless a later bearing weighs it (s)."""
+    """When that hypothesis ends (s)."""
+    held_keep: bool = False
+    """Whether its particles then stay, as ordinary ones (a hypothesis of two bearings or more), or are dropped."""
 
     @property
     def n(self) -> int:
@@ -217,17 +219,25 @@ def update_axis(
     return _apply(cloud, ll)
 
 
-def _bearing_errors(cloud: Cloud, origin_en: FloatArray, bearing_deg: float) -> FloatArray:
-    """Each particle's compass bearing from ``origin_en`` minus ``bearing_deg``, wrapped to -180..180 deg."""
-    d = cloud.pos - origin_en[None, :]
+def _bearing_errors(pos: FloatArray, origin_en: FloatArray, bearing_deg: float) -> FloatArray:
+    """Each position's compass bearing from ``origin_en`` minus ``bearing_deg``, wrapped to -180..180 deg."""
+    d = pos - origin_en[None, :]
     beta = np.degrees(np.arctan2(d[:, 0], d[:, 1]))
     return np.asarray((beta - bearing_deg + 180.0) % 360.0 - 180.0, dtype=np.float64)
 
 
+def bearing_loglik(
+    pos: FloatArray, origin_en: FloatArray, bearing_deg: float, sigma_deg: float, outlier: float
+) -> FloatArray:
+    """Log-likelihood (per degree) of a world bearing (compass deg) from ``origin_en`` for whales at positions (N, 2):
+    Gaussian in the bearing error, mixed with a uniform outlier density ``outlier`` / 360."""
+    return _robust_loglik(_bearing_errors(pos, origin_en, bearing_deg), sigma_deg, outlier, _LOG_UNIFORM_CIRCLE)
+
+
 def update_bearing(cloud: Cloud, origin_en: FloatArray, bearing_deg: float, sigma_deg: float, outlier: float) -> float:
-    """Weight by an unambiguous world bearing (compass deg) from ``origin_en`` (e.g. VHF from the UAV)."""
-    err = _bearing_errors(cloud, origin_en, bearing_deg)
-    return _apply(cloud, _robust_loglik(err, sigma_deg, outlier, _LOG_UNIFORM_CIRCLE))
+    """Weight by an unambiguous world bearing (compass deg) from ``origin_en`` (e.g. VHF from the UAV); returns the
+    log marginal likelihood (per degree) of the bearing under the cloud."""
+    return _apply(cloud, bearing_loglik(cloud.pos, origin_en, bearing_deg, sigma_deg, outlier))
 
 
 def bearing_inlier_log_odds(
@@ -240,7 +250,7 @@ def bearing_inlier_log_odds(
     evidence about this belief's particles, whatever its gate says. +inf with outlier = 0. Changes nothing."""
     if outlier <= 0.0:
         return math.inf
-    z = _bearing_errors(cloud, origin_en, bearing_deg) / sigma_deg
+    z = _bearing_errors(cloud.pos, origin_en, bearing_deg) / sigma_deg
     w = cloud.weights()
     inlier = float(np.sum(w * np.exp(-0.5 * z * z))) * (1.0 - outlier) / (sigma_deg * math.sqrt(2.0 * math.pi))
     return math.log(inlier) - math.log(outlier / 360.0) if inlier > 0.0 else -math.inf
@@ -308,7 +318,7 @@ def _carry_held(cloud: Cloud, idx: NDArray[np.intp]) -> None:
     if cloud.held is not None:
         cloud.held = cloud.held[idx]
         if not np.any(cloud.held):
-            cloud.held, cloud.held_until = None, math.inf
+            cloud.held, cloud.held_until, cloud.held_keep = None, math.inf, False
 
 
 def maybe_resample(cloud: Cloud, rng: np.random.Generator, ess_fraction: float, resolve_weight: float) -> None:

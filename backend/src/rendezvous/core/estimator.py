@@ -23,7 +23,17 @@ from rendezvous.core.grouping import Cluster, Detections, group_batch
 from rendezvous.core.maneuver import BeliefView, advise, amplitudes_agree, heading_changed, mirror_to_eliminate
 from rendezvous.core.matching import NEW_GROUP_COST, amplitude_cost, assign, pair_cost
 from rendezvous.core.surfacing import DiveModel, SilenceThreshold, StatusState, on_acoustic_match, on_time, on_vhf_match
-from rendezvous.core.vhf_fix import HeldBearing, cross_fix, elsewhere_share, lapse_elsewhere, reseed_elsewhere
+from rendezvous.core.vhf_fix import (
+    HeldBearing,
+    VhfTrack,
+    cross_fix,
+    drop_held,
+    elsewhere_odds,
+    lapse_elsewhere,
+    reseed_elsewhere,
+    share_of,
+    track_bearing,
+)
 
 __all__ = ["Belief", "Estimator", "EstimatorParams"]
 
@@ -48,6 +58,8 @@ class Belief:
     """Key of the belief that took the latest of those clusters (the group this one would duplicate)."""
     continues: frozenset[int] = frozenset()
     """Keys of the beliefs that were silent (not judged surfaced) when this one started: it may be their clicks."""
+    vhf_odds: tuple[int, float] | None = None
+    """(serial of a tag's VHF track, log odds that the whale is where that track says rather than here)."""
 
 
 class Estimator:
@@ -67,6 +79,8 @@ class Estimator:
         self._tags: dict[float, set[int]] = {}  # tag frequency (MHz) -> keys of the beliefs it was matched to
         self._published = 0
         self._vhf_held: list[HeldBearing] = []  # VHF bearings no belief explained, waiting for one that crosses
+        self._vhf_tracks: dict[float | None, VhfTrack] = {}  # per tag: the whale its VHF bearings alone locate
+        self._vhf_serial = 0
         self._next_advice_t: float | None = None
 
     # ------------------------------------------------------------------ frame and geometry
@@ -415,6 +429,8 @@ class Estimator:
         """
         origin = self._enu(lon, lat)
         sigma = max(std, self.p.vhf_std_floor_deg)
+        here = HeldBearing(t, origin, bearing, sigma, None if freq_mhz is None else round(freq_mhz, 3))
+        track, log_else = self._vhf_track(here)
         out: Emitted = []
         explained = False
         for b in self.beliefs:
@@ -430,19 +446,20 @@ class Estimator:
             if not fits or bf.bearing_inlier_log_odds(b.cloud, origin, bearing, sigma, self.p.outlier_prob) < 0.0:
                 continue
             explained = True
+            drop_held(b.cloud, self.rng)  # the hypothesis is re-drawn below from the track this bearing updated
             log_density = bf.update_bearing(b.cloud, origin, bearing, sigma, self.p.outlier_prob)
             bf.maybe_resample(b.cloud, self.rng, self.p.ess_fraction, self.p.resolve_weight)
-            share = elsewhere_share(log_density, self.p.vhf_elsewhere_prob)
+            run = b.vhf_odds[1] if b.vhf_odds is not None and b.vhf_odds[0] == track.serial else None
+            odds = elsewhere_odds(log_density, self.p.vhf_elsewhere_prob, log_else, run)
+            b.vhf_odds = (track.serial, odds)
             reseed_elsewhere(
                 self.rng,
                 b.cloud,
-                share,
-                origin,
-                bearing,
-                sigma,
-                self.p.vhf_max_range_m,
+                share_of(odds),
+                track.pos,
                 b.motion.rel_sd,
                 t + self.p.vhf_pair_s,
+                confirmed=track.n_bearings >= 2,
             )
             if freq_mhz is not None:
                 self._tags.setdefault(round(freq_mhz, 3), set()).add(b.key)
@@ -451,10 +468,25 @@ class Estimator:
             if b.id is not None and before != b.state.status:
                 out.append(self._status_event(b, before, t, "VHF AOA matched"))
         if not explained:
-            out += self._vhf_unexplained(
-                HeldBearing(t, origin, bearing, sigma, None if freq_mhz is None else round(freq_mhz, 3))
-            )
+            out += self._vhf_unexplained(here)
         return out + self.on_clock(t)
+
+    def _vhf_track(self, v: HeldBearing) -> tuple[VhfTrack, float]:
+        """Update the tag's VHF-only track with bearing v (core/vhf_fix.py): the track, and its log density of v."""
+        self._vhf_serial += 1
+        track, log_d = track_bearing(
+            self.rng,
+            self._vhf_tracks.get(v.tag),
+            v,
+            self.p.n_particles,
+            self.p.vhf_max_range_m,
+            self.p.sighted_speed_sd_mps,
+            self.p.outlier_prob,
+            self.p.vhf_pair_s,
+            self._vhf_serial,
+        )
+        self._vhf_tracks[v.tag] = track
+        return track, log_d
 
     def _vhf_unexplained(self, v: HeldBearing) -> Emitted:
         """A VHF bearing outside every belief's gate (core/vhf_fix.py). Held; once one crosses a held one, the tagged

@@ -188,16 +188,18 @@ class EstimatorParams:
     vhf_elsewhere_prob: float = _f(
         0.05,
         "",
-        "prior probability, per VHF bearing a belief explains, that the tagged whale is elsewhere within range "
-        "(a range the bearings cannot see, a belief that rode with the boat): core/vhf_fix.py",
+        "probability, before each VHF bearing a belief explains, that the belief has gone wrong and the tagged whale "
+        "is where its VHF bearings alone say (a range the bearings cannot see, a belief that rode with the boat): "
+        "core/vhf_fix.py",
         ge=0.0,
         lt=1.0,
     )
     vhf_pair_s: float = _f(
         180.0,
         "s",
-        "a VHF bearing no belief explains waits this long for a second that crosses it, and the 'whale elsewhere' "
-        "particles of one a belief explains for a second that weighs them (one alone may be an outlier)",
+        "a VHF bearing no belief explains waits this long for a second that crosses it; a tag's VHF-only track ends "
+        "after this long without a bearing, and the 'whale elsewhere' particles a lone bearing gave a belief lapse "
+        "then (one alone may be an outlier)",
         gt=0.0,
         le=3600.0,
     )

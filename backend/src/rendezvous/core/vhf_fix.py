@@ -10,10 +10,14 @@ whale: particles along the new ray, weighted by the held bearing and resampled.
 A VHF bearing a belief does explain may still say the belief is elsewhere than the whale: from a receiver inside
 the cloud (the UAV sent to the belief) every direction fits, and a bearing carries no range. So the belief's prior
 is a mixture: with probability ``prior`` the tagged whale is anywhere within the tag's range instead (an isotropic
-hypothesis, predicted bearing density 1/360 per degree, ranges uniform along the ray as for a cross fix). Bayes
-gives that hypothesis its posterior share, and that share of the particles is re-drawn along the ray
-(`reseed_elsewhere`): small when the cloud predicted the bearing sharply, near ``prior`` when it predicted nothing.
-The next bearing, from elsewhere, weighs those particles against the rest (sensor-resetting localisation).
+hypothesis). What that hypothesis says is the tag's `VhfTrack`: the whale located by the VHF bearings alone, from
+the first of a run of bearings with gaps of at most ``pair_s`` (ranges uniform along the first ray, as for a cross
+fix, then weighed by each later bearing from wherever the UAV flew). Bayes gives the hypothesis its posterior share
+over that run (`elsewhere_odds`): before each bearing a belief still right may go wrong with probability ``prior``
+(it rides with the boat while the whale is silent), and each bearing multiplies the odds by the track's predicted
+density of it (1/360 per degree for the first) over the cloud's. That share of the particles is re-drawn from the
+track (`reseed_elsewhere`): small when the cloud predicted the bearings sharply, near ``prior`` when it predicted
+nothing, and near 1 when the bearings cross where the cloud is not (sensor-resetting localisation).
 
 Pure: positions in local ENU metres, compass degrees, seconds; randomness only from the Generator passed in.
 """
@@ -27,7 +31,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from rendezvous.core.angles import angle_diff
-from rendezvous.core.beliefs import Cloud, resample
+from rendezvous.core.beliefs import Cloud, bearing_loglik, resample
 from rendezvous.core.geo import bearing_deg, destination
 
 FloatArray = NDArray[np.float64]
@@ -56,42 +60,119 @@ def ray_points(
     return np.stack([e, north], axis=1)
 
 
-def elsewhere_share(log_density_per_deg: float, prior: float) -> float:
-    """Posterior probability of the "anywhere within range" hypothesis after a bearing the belief's cloud predicted
-    with density exp(``log_density_per_deg``) (per degree, e.g. the marginal of ``beliefs.update_bearing``), when
-    its prior probability is ``prior``."""
+LOG_ISOTROPIC = -math.log(360.0)
+"""Log density (per degree) of a bearing to a whale that may be anywhere around the receiver."""
+
+
+@dataclass(frozen=True, slots=True)
+class VhfTrack:
+    """A tagged whale located by its VHF bearings alone: equally weighted positions (ENU m) at the time ``t`` (s)
+    of the latest of ``n_bearings`` bearings, none more than ``pair_s`` after the one before. ``serial`` names
+    the run of bearings (a belief's odds of the "elsewhere" hypothesis belong to one run)."""
+
+    serial: int
+    tag: float | None
+    pos: FloatArray
+    t: float
+    n_bearings: int
+
+
+def track_bearing(
+    rng: np.random.Generator,
+    track: VhfTrack | None,
+    v: HeldBearing,
+    n: int,
+    max_range_m: float,
+    swim_mps: float,
+    outlier: float,
+    pair_s: float,
+    serial: int,
+) -> tuple[VhfTrack, float]:
+    """The tag's track after bearing ``v``, and the log density (per degree) it predicted for ``v``.
+
+    A track of another tag, none, or one whose latest bearing is over ``pair_s`` old starts again as ``n`` points
+    along the ray (`ray_points`), named ``serial``; it predicted ``LOG_ISOTROPIC``. Otherwise its points swim
+    (Gaussian steps of ``swim_mps`` x the elapsed time per axis) and are weighed by the bearing, mixed with the
+    chance ``outlier`` that the whale is not where the earlier bearings put it (fresh points along the ray), and
+    resampled. When that chance wins, the earlier bearings are taken as wrong and the track starts again."""
+    fresh = ray_points(rng, n, v.origin, v.bearing_deg, v.sigma_deg, max_range_m)
+    if track is None or track.tag != v.tag or v.t - track.t > pair_s:
+        return VhfTrack(serial, v.tag, fresh, v.t, 1), LOG_ISOTROPIC
+    moved = track.pos + (swim_mps * max(v.t - track.t, 0.0)) * rng.standard_normal(track.pos.shape)
+    # each moved point has prior weight (1 - outlier) / m; each fresh one, drawn from this bearing's own likelihood
+    # around the receiver, the isotropic prediction: outlier / (360 n)
+    m = moved.shape[0]
+    lw = np.concatenate(
+        [
+            math.log1p(-outlier) - math.log(m) + bearing_loglik(moved, v.origin, v.bearing_deg, v.sigma_deg, 0.0),
+            np.full(n, (math.log(outlier) if outlier > 0.0 else -math.inf) + LOG_ISOTROPIC - math.log(n)),
+        ]
+    )
+    top = float(np.max(lw))
+    w = np.exp(lw - top)
+    log_d = math.log(float(np.sum(w))) + top
+    if float(np.sum(w[m:])) > float(np.sum(w[:m])):  # the earlier bearings are more likely wrong than right
+        return VhfTrack(serial, v.tag, fresh, v.t, 1), LOG_ISOTROPIC
+    idx = rng.choice(m + n, size=n, p=w / np.sum(w))
+    return VhfTrack(track.serial, v.tag, np.vstack([moved, fresh])[idx], v.t, track.n_bearings + 1), log_d
+
+
+def elsewhere_odds(
+    log_density_per_deg: float, prior: float, log_else_per_deg: float = LOG_ISOTROPIC, before: float | None = None
+) -> float:
+    """Log posterior odds of the "whale elsewhere" hypothesis against the belief after one more bearing, which the
+    belief's cloud predicted with density exp(``log_density_per_deg``) (per degree, e.g. the marginal of
+    ``beliefs.update_bearing``) and the hypothesis with exp(``log_else_per_deg``).
+
+    A belief can go wrong between any two bearings (it rides with the boat while the whale is silent), so before
+    each bearing the belief still right since the odds ``before`` (the earlier bearings of the same track; none:
+    certainly right) goes wrong with probability ``prior``: P(elsewhere) = 1 - (1 - prior)(1 - P_before). Those
+    prior odds are then multiplied by the ratio of the two densities."""
     if prior <= 0.0:
-        return 0.0
+        return -math.inf
     if not math.isfinite(log_density_per_deg):
-        return 1.0 if log_density_per_deg < 0.0 else 0.0
-    other = prior / 360.0
-    return other / (other + (1.0 - prior) * math.exp(min(log_density_per_deg, 700.0)))
+        return math.inf if log_density_per_deg < 0.0 else -math.inf
+    log_right = math.log1p(-prior) - (0.0 if before is None else float(np.logaddexp(0.0, before)))
+    lo = math.log(-math.expm1(log_right)) - log_right  # log P(elsewhere) - log P(right)
+    return lo + log_else_per_deg - log_density_per_deg
+
+
+def share_of(log_odds: float) -> float:
+    """Probability from log odds."""
+    if log_odds >= 0.0:
+        return 1.0 / (1.0 + math.exp(-log_odds))
+    return math.exp(log_odds) / (1.0 + math.exp(log_odds))
+
+
+def elsewhere_share(log_density_per_deg: float, prior: float) -> float:
+    """Posterior probability of the "anywhere within range" hypothesis after one bearing the belief's cloud predicted
+    with density exp(``log_density_per_deg``) per degree, when its prior probability is ``prior``."""
+    return share_of(elsewhere_odds(log_density_per_deg, prior))
 
 
 def reseed_elsewhere(
     rng: np.random.Generator,
     cloud: Cloud,
     share: float,
-    origin: FloatArray,
-    bearing: float,
-    sigma_deg: float,
-    max_range_m: float,
+    source: FloatArray,
     vel_sd_mps: float,
     until: float,
+    confirmed: bool = False,
 ) -> int:
-    """Give ``share`` of the cloud's weight to particles re-drawn along the bearing (`ray_points`), replacing
-    randomly chosen ones; each label's other particles keep their relative weights and (1 - share) of the label's
-    weight. Returns how many were re-drawn (none for a share below half a particle).
+    """Give ``share`` of the cloud's weight to particles re-drawn from ``source`` (equally weighted positions, ENU m:
+    the tag's `VhfTrack`), replacing randomly chosen ones; each label's other particles keep their relative weights
+    and (1 - share) of the label's weight. Returns how many were re-drawn (none for a share below half a particle).
 
     The hypothesis has no left/right label. In an unresolved cloud it is booked under the heavier label, re-drawing
     only particles of that label, so each label keeps its own particles and the two halves their sizes; later
     bearings then move weight between that label and the other, and one falls below ``resolve_weight`` as before.
 
-    One bearing alone may be an outlier, as for a cross fix: the re-drawn particles are held until ``until`` (s),
-    and `lapse_elsewhere` drops them then unless a later bearing has weighed them. Call this after weighing the
-    cloud by the bearing: any particles held from an earlier bearing have now been weighed, and stay as ordinary.
+    One bearing alone may be an outlier, as for a cross fix: the re-drawn particles are held until ``until`` (s).
+    Unless ``confirmed`` (the track holds two bearings or more), `lapse_elsewhere` drops them then; confirmed ones
+    become ordinary particles. Call `drop_held` before weighing the cloud by the bearing: the hypothesis re-drawn
+    here replaces the one of the bearing before.
     """
-    cloud.held, cloud.held_until = None, math.inf
+    cloud.held, cloud.held_until, cloud.held_keep = None, math.inf, False
     k = round(share * cloud.n)
     if k <= 0:
         return 0
@@ -111,22 +192,33 @@ def reseed_elsewhere(
         kept = float(np.sum(w[m & ~new]))
         w[m] *= (1.0 - share) * float(np.sum(w[m])) / max(kept, 1e-300)
     w[new] = share / k
-    cloud.pos[idx] = ray_points(rng, k, origin, bearing, sigma_deg, max_range_m)
+    cloud.pos[idx] = source[rng.choice(source.shape[0], size=k, replace=k > source.shape[0])]
     cloud.vel[idx] = vel_sd_mps * rng.standard_normal((k, 2))
     cloud.logw = np.log(np.maximum(w, 1e-300))
     cloud.logw -= np.max(cloud.logw)
-    cloud.held, cloud.held_until = new, until
+    cloud.held, cloud.held_until, cloud.held_keep = new, until, confirmed
     return k
 
 
 def lapse_elsewhere(cloud: Cloud, t: float, rng: np.random.Generator) -> bool:
-    """At or after ``cloud.held_until``, drop the held particles of an unconfirmed hypothesis: the rest of the cloud
-    (the belief as it was, conditioned on the bearing) is resampled into their places. True when it did."""
+    """At or after ``cloud.held_until``, end the hypothesis: confirmed held particles become ordinary ones; those of
+    an unconfirmed one are dropped (`drop_held`). True when particles were dropped."""
     if cloud.held is None or t < cloud.held_until:
+        return False
+    if cloud.held_keep:
+        cloud.held, cloud.held_until, cloud.held_keep = None, math.inf, False
+        return False
+    return drop_held(cloud, rng)
+
+
+def drop_held(cloud: Cloud, rng: np.random.Generator) -> bool:
+    """Drop the held particles: the rest of the cloud (the belief as it was, conditioned on the bearings) is
+    resampled into their places. True when it did."""
+    if cloud.held is None:
         return False
     w = cloud.weights()
     w[cloud.held] = 0.0
-    cloud.held, cloud.held_until = None, math.inf
+    cloud.held, cloud.held_until, cloud.held_keep = None, math.inf, False
     if not np.any(w > 0.0) or (cloud.paired and min(float(np.sum(w[cloud.label == lab])) for lab in (0, 1)) <= 0.0):
         return False  # nothing else to keep (a hypothesis booked as the whole cloud, or a whole label): keep it
     cloud.logw = np.log(np.maximum(w, 1e-300))
