@@ -12,7 +12,6 @@ from rendezvous.core.vhf_fix import (
     cross_fix,
     drop_held,
     elsewhere_odds,
-    elsewhere_share,
     lapse_elsewhere,
     ray_points,
     reseed_elsewhere,
@@ -57,12 +56,17 @@ def test_a_bearing_that_crosses_nothing_held_places_nothing() -> None:
 
 
 def test_the_elsewhere_share_is_small_after_a_sharp_prediction_and_the_prior_after_none() -> None:
+    """A lone bearing (the first of its track, predicted 1/360 per degree by the hypothesis)."""
+
+    def share(log_density: float, prior: float) -> float:
+        return share_of(elsewhere_odds(log_density, prior))
+
     flat = float(np.log(1.0 / 360.0))  # a cloud around the receiver: every direction equally likely
-    assert abs(elsewhere_share(flat, 0.05) - 0.05) < 1e-12
+    assert abs(share(flat, 0.05) - 0.05) < 1e-12
     sharp = float(np.log(1.0 / (15.0 * np.sqrt(2.0 * np.pi))))  # a 15 deg bearing right on a compact cloud
-    assert 0.0 < elsewhere_share(sharp, 0.05) < 0.01
-    assert elsewhere_share(sharp, 0.0) == 0.0
-    assert elsewhere_share(-np.inf, 0.05) == 1.0 and elsewhere_share(np.inf, 0.05) == 0.0
+    assert 0.0 < share(sharp, 0.05) < 0.01
+    assert share(sharp, 0.0) == 0.0
+    assert share(-np.inf, 0.05) == 1.0 and share(np.inf, 0.05) == 0.0
 
 
 def test_reseeding_gives_the_share_to_particles_along_the_ray() -> None:

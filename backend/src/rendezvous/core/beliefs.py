@@ -55,7 +55,7 @@ class Cloud:
     t: float
     paired: bool
     held: NDArray[np.bool_] | None = None
-    """Particles of an unconfirmed "whale elsewhere" hypothesis (core/vhf_fix.py), else None."""
+    """Particles of the current "whale elsewhere" hypothesis (core/vhf_fix.py), else None."""
     held_until: float = math.inf
     """When that hypothesis ends (s)."""
     held_keep: bool = False

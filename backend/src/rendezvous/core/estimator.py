@@ -425,7 +425,8 @@ class Estimator:
 
         Updates every belief with a candidate inside the VHF gate (duplicates of one tagged group stay consistent);
         each becomes ``surfaced`` (tags transmit only at the surface) and, with `freq_mhz`, is remembered as the
-        group carrying that tag (for mast pulses, `on_tag_pulse`).
+        group carrying that tag (for mast pulses, `on_tag_pulse`). Every bearing also updates the tag's VHF-only
+        track, which gives each such belief its "whale elsewhere" hypothesis (core/vhf_fix.py).
         """
         origin = self._enu(lon, lat)
         sigma = max(std, self.p.vhf_std_floor_deg)

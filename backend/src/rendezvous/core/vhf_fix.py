@@ -124,10 +124,10 @@ def elsewhere_odds(
     belief's cloud predicted with density exp(``log_density_per_deg``) (per degree, e.g. the marginal of
     ``beliefs.update_bearing``) and the hypothesis with exp(``log_else_per_deg``).
 
-    A belief can go wrong between any two bearings (it rides with the boat while the whale is silent), so before
-    each bearing the belief still right since the odds ``before`` (the earlier bearings of the same track; none:
-    certainly right) goes wrong with probability ``prior``: P(elsewhere) = 1 - (1 - prior)(1 - P_before). Those
-    prior odds are then multiplied by the ratio of the two densities."""
+    A belief can go wrong between any two bearings (it rides with the boat while the whale is silent). So before
+    each bearing, a belief that was still right goes wrong with probability ``prior``: P(elsewhere) = 1 - (1 -
+    prior)(1 - P_before), where P_before comes from the odds ``before`` after the earlier bearings of the same track
+    (None: the first, P_before = 0). Those prior odds are then multiplied by the ratio of the two densities."""
     if prior <= 0.0:
         return -math.inf
     if not math.isfinite(log_density_per_deg):
@@ -142,12 +142,6 @@ def share_of(log_odds: float) -> float:
     if log_odds >= 0.0:
         return 1.0 / (1.0 + math.exp(-log_odds))
     return math.exp(log_odds) / (1.0 + math.exp(log_odds))
-
-
-def elsewhere_share(log_density_per_deg: float, prior: float) -> float:
-    """Posterior probability of the "anywhere within range" hypothesis after one bearing the belief's cloud predicted
-    with density exp(``log_density_per_deg``) per degree, when its prior probability is ``prior``."""
-    return share_of(elsewhere_odds(log_density_per_deg, prior))
 
 
 def reseed_elsewhere(
