@@ -11,6 +11,8 @@ The surfacing status uses the dive model of core/dive_model.py (`SurfacingOdds`)
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from functools import partial
 from typing import Any
 
 import numpy as np
@@ -62,10 +64,13 @@ class EstimatorConsumer:
         if event.type not in _TRIGGERS:
             return []
         try:
-            derived = self._dispatch(event)
+            call = self._parse(event)
         except (KeyError, TypeError, ValueError):
             self.rejected += 1
             return []
+        # only the parsing above is guarded: an error inside the estimator is a bug, and must not pass for bad input
+        # (the live runtime logs it with its traceback and keeps serving)
+        derived = call()
         t = float(event.t)
         if event.type == "vhf_pulse" and not derived:
             return []  # pulses come ~1 per second: a snapshot only when one changed a status
@@ -78,7 +83,8 @@ class EstimatorConsumer:
             out.append(Emission("maneuver_advice", t, advice))
         return out
 
-    def _dispatch(self, event: StoredEvent) -> list[tuple[str, dict[str, Any]]]:
+    def _parse(self, event: StoredEvent) -> Callable[[], list[tuple[str, dict[str, Any]]]]:
+        """The estimator call an event asks for, its arguments parsed (KeyError, TypeError, ValueError: bad input)."""
         p = event.payload
         t = _num(event.t)
         est = self.estimator
@@ -88,22 +94,23 @@ class EstimatorConsumer:
                 (_num(d["t"]), _num(d["angle_deg"]), _opt(d.get("std_deg")), _opt(d.get("amplitude_db")))
                 for d in p["detections"]
             ]
-            return est.on_batch(t, _num(arr["lon"]), _num(arr["lat"]), _num(arr["heading_deg"]), dets)
+            return partial(est.on_batch, t, _num(arr["lon"]), _num(arr["lat"]), _num(arr["heading_deg"]), dets)
         if event.type == "vhf_aoa":
             std = _num(p["std_deg"])
             if std <= 0.0:
                 raise ValueError("std must be positive")
             freq = _opt(p.get("freq_mhz"))
-            return est.on_vhf(t, _num(p["lon"]), _num(p["lat"]), _num(p["bearing_deg"]), std, freq)
+            return partial(est.on_vhf, t, _num(p["lon"]), _num(p["lat"]), _num(p["bearing_deg"]), std, freq)
         if event.type == "vhf_pulse":
             if p.get("receiver") != "mast":
-                return est.on_clock(t)  # UAV payload pulses come with their bearing (vhf_aoa)
-            return est.on_tag_pulse(t, _num(p["freq_mhz"]))
+                return partial(est.on_clock, t)  # UAV payload pulses come with their bearing (vhf_aoa)
+            return partial(est.on_tag_pulse, t, _num(p["freq_mhz"]))
         if event.type == "last_seen_diving":
             rng, sd = _num(p["range_m"]), _num(p.get("range_sd_frac", 0.25))
             if rng <= 0.0 or sd <= 0.0:
                 raise ValueError("range and its spread must be positive")
-            return est.on_last_seen(
+            return partial(
+                est.on_last_seen,
                 t,
                 _num(p["boat_lon"]),
                 _num(p["boat_lat"]),
@@ -112,7 +119,7 @@ class EstimatorConsumer:
                 sd,
                 _num(p.get("bearing_sd_deg", 10.0)),
             )
-        return est.on_clock(t)
+        return partial(est.on_clock, t)
 
     def view(self) -> dict[str, Any]:
         """The latest belief snapshot (same shape as a `rendezvous track` line, plus display extras)."""
