@@ -9,6 +9,7 @@ from rendezvous.core import beliefs as bf
 from rendezvous.core.vhf_fix import (
     LOG_ISOTROPIC,
     HeldBearing,
+    VhfTrack,
     cross_fix,
     drop_held,
     elsewhere_odds,
@@ -143,9 +144,10 @@ def _along(origin: tuple[float, float], t: float, sigma: float = 3.0, tag: float
     return HeldBearing(v.t, v.origin, v.bearing_deg, sigma, tag)
 
 
-def _track(*bearings: HeldBearing, seed: int = 7, pair_s: float = 180.0):  # type: ignore[no-untyped-def]
+def _track(*bearings: HeldBearing, seed: int = 7, pair_s: float = 180.0) -> tuple[VhfTrack, list[float]]:
     rng = np.random.default_rng(seed)
-    track, logs = None, []
+    track: VhfTrack | None = None
+    logs: list[float] = []
     for k, v in enumerate(bearings):
         track, log_d = track_bearing(rng, track, v, 4000, 2000.0, 0.7, 0.05, pair_s, k + 1)
         logs.append(log_d)
