@@ -313,12 +313,17 @@ def eliminate(cloud: Cloud, label: int, rng: np.random.Generator) -> None:
     _carry_held(cloud, idx)
 
 
+def clear_held(cloud: Cloud) -> None:
+    """No "whale elsewhere" hypothesis any more: every particle is an ordinary one."""
+    cloud.held, cloud.held_until, cloud.held_keep = None, math.inf, False
+
+
 def _carry_held(cloud: Cloud, idx: NDArray[np.intp]) -> None:
     """Resampled particles keep their "held" mark; none left marked, no hypothesis left."""
     if cloud.held is not None:
         cloud.held = cloud.held[idx]
         if not np.any(cloud.held):
-            cloud.held, cloud.held_until, cloud.held_keep = None, math.inf, False
+            clear_held(cloud)
 
 
 def maybe_resample(cloud: Cloud, rng: np.random.Generator, ess_fraction: float, resolve_weight: float) -> None:

@@ -462,8 +462,8 @@ class Estimator:
                 t + self.p.vhf_pair_s,
                 confirmed=track.n_bearings >= 2,
             )
-            if freq_mhz is not None:
-                self._tags.setdefault(round(freq_mhz, 3), set()).add(b.key)
+            if here.tag is not None:
+                self._tags.setdefault(here.tag, set()).add(b.key)
             before = b.state.status
             on_vhf_match(b.state, t)
             if b.id is not None and before != b.state.status:

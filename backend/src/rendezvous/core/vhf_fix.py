@@ -31,7 +31,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from rendezvous.core.angles import angle_diff
-from rendezvous.core.beliefs import Cloud, bearing_loglik, resample
+from rendezvous.core.beliefs import Cloud, bearing_loglik, clear_held, resample
 from rendezvous.core.geo import bearing_deg, destination
 
 FloatArray = NDArray[np.float64]
@@ -166,7 +166,7 @@ def reseed_elsewhere(
     become ordinary particles. Call `drop_held` before weighing the cloud by the bearing: the hypothesis re-drawn
     here replaces the one of the bearing before.
     """
-    cloud.held, cloud.held_until, cloud.held_keep = None, math.inf, False
+    clear_held(cloud)
     k = round(share * cloud.n)
     if k <= 0:
         return 0
@@ -200,7 +200,7 @@ def lapse_elsewhere(cloud: Cloud, t: float, rng: np.random.Generator) -> bool:
     if cloud.held is None or t < cloud.held_until:
         return False
     if cloud.held_keep:
-        cloud.held, cloud.held_until, cloud.held_keep = None, math.inf, False
+        clear_held(cloud)
         return False
     return drop_held(cloud, rng)
 
@@ -212,7 +212,7 @@ def drop_held(cloud: Cloud, rng: np.random.Generator) -> bool:
         return False
     w = cloud.weights()
     w[cloud.held] = 0.0
-    cloud.held, cloud.held_until, cloud.held_keep = None, math.inf, False
+    clear_held(cloud)
     if not np.any(w > 0.0) or (cloud.paired and min(float(np.sum(w[cloud.label == lab])) for lab in (0, 1)) <= 0.0):
         return False  # nothing else to keep (a hypothesis booked as the whole cloud, or a whole label): keep it
     cloud.logw = np.log(np.maximum(w, 1e-300))
