@@ -294,11 +294,12 @@ def test_first_approval_counts_and_the_other_tablet_sees_who_approved(
             ctx.close()
 
 
-def approve_a_fresh_proposal(page_a: Any, page_b: Any, output_dir: Path, attempts: int = 3) -> tuple[str, Any]:
+def approve_a_fresh_proposal(page_a: Any, page_b: Any, output_dir: Path, attempts: int = 8) -> tuple[str, Any]:
     """Approve (hold to confirm) on tablet A the next proposal to arrive; returns its id and tablet B's note.
 
     At 10x a proposal lives 3 s and the next one supersedes it: one that is superseded or expires while we hold
-    (B then says so) is a lost race, not a failure, and the next proposal is tried."""
+    (B then says so) is a lost race, not a failure, and the next proposal is tried. On a loaded 2-core machine
+    three such races were once lost in a row (a clean-clone CI run at 7fe17b9), hence 8 attempts."""
     # Only a proposal that arrives from now on: one already on screen may be about to lapse.
     seen: set[str] = set(
         page_a.evaluate("[...document.querySelectorAll('[data-testid=proposal-card]')].map(c => c.dataset.id)")
