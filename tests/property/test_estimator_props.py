@@ -11,10 +11,13 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from rendezvous.core import beliefs as bf
-from rendezvous.core.estimator import Estimator, EstimatorParams
+from rendezvous.core.estimator import Estimator, EstimatorParams, sighted_motion
 from rendezvous.core.geo import LocalFrame
 from rendezvous.core.matching import assign, objective
 from rendezvous.core.vhf_fix import HeldBearing, ray_points, reseed_elsewhere, track_bearing
+
+SWIM = sighted_motion(EstimatorParams())
+"""The estimator's swim model of a tagged whale located by its VHF bearings (world frame)."""
 
 FRAME = LocalFrame(-61.41, 15.27)
 angles = st.floats(min_value=0.0, max_value=180.0, allow_nan=False)
@@ -168,7 +171,7 @@ def test_a_vhf_track_stays_finite_and_counts_its_run_of_bearings(
     for k, (gap, e, n, brg, sigma, tag) in enumerate(bearings):
         t += gap
         new, log_d = track_bearing(
-            rng, track, HeldBearing(t, np.array([e, n]), brg, sigma, tag), 300, 2000.0, 0.7, 0.05, 180.0, k + 1
+            rng, track, HeldBearing(t, np.array([e, n]), brg, sigma, tag), 300, 2000.0, SWIM, 0.05, 180.0, k + 1
         )
         assert new.pos.shape == (300, 2) and np.all(np.isfinite(new.pos)) and np.isfinite(log_d)
         if track is not None and new.n_bearings == track.n_bearings + 1:

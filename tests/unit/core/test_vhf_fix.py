@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from rendezvous.core import beliefs as bf
+from rendezvous.core.estimator import EstimatorParams, sighted_motion
 from rendezvous.core.vhf_fix import (
     LOG_ISOTROPIC,
     HeldBearing,
@@ -21,6 +22,8 @@ from rendezvous.core.vhf_fix import (
 )
 
 WHALE = np.array([400.0, 300.0])
+SWIM = sighted_motion(EstimatorParams())
+"""The estimator's swim model of a tagged whale located by its VHF bearings (world frame)."""
 
 
 def toward(origin: tuple[float, float], t: float, tag: float | None = 148.7, off_deg: float = 0.0) -> HeldBearing:
@@ -149,7 +152,7 @@ def _track(*bearings: HeldBearing, seed: int = 7, pair_s: float = 180.0) -> tupl
     track: VhfTrack | None = None
     logs: list[float] = []
     for k, v in enumerate(bearings):
-        track, log_d = track_bearing(rng, track, v, 4000, 2000.0, 0.7, 0.05, pair_s, k + 1)
+        track, log_d = track_bearing(rng, track, v, 4000, 2000.0, SWIM, 0.05, pair_s, k + 1)
         logs.append(log_d)
     assert track is not None
     return track, logs
@@ -166,6 +169,29 @@ def test_a_track_starts_as_the_ray_and_crossing_bearings_locate_the_whale() -> N
     assert track.n_bearings == 3 and track.serial == 1 and track.t == 80.0
     assert float(np.hypot(*(np.mean(track.pos, axis=0) - WHALE))) < 30.0
     assert logs[1] > LOG_ISOTROPIC + 0.5 and logs[2] > logs[1] + 1.0, logs
+
+
+def test_a_track_follows_a_whale_that_swims_on_at_the_surface() -> None:
+    """A whale at the surface swims on at a steady speed and heading (the DSWP surfacings: 0.2-2 m/s, nearly
+    straight). Here 1.5 m/s east, bearings every 40 s from 250 m around it: the track keeps each point's velocity,
+    so from the fifth bearing on it stays within 30 m. A random walk without velocities (the track before) lagged
+    50-190 m behind the same bearings."""
+    rng = np.random.default_rng(0)
+    track: VhfTrack | None = None
+    errors = []
+    for k in range(10):
+        t = 40.0 * k
+        whale = WHALE + np.array([1.5 * t, 0.0])
+        a = np.radians(72.0 * k)
+        origin = whale + 250.0 * np.array([np.sin(a), np.cos(a)])
+        d = whale - origin
+        v = HeldBearing(t, origin, float(np.degrees(np.arctan2(d[0], d[1])) % 360.0), 3.0, 148.7)
+        track, _ = track_bearing(rng, track, v, 4000, 2000.0, SWIM, 0.05, 180.0, 1)
+        errors.append(float(np.hypot(*(np.mean(track.pos, axis=0) - whale))))
+    assert track is not None and track.n_bearings == 10
+    assert max(errors[4:]) < 30.0, errors
+    speed = np.hypot(*np.mean(track.vel, axis=0))
+    assert 1.0 < speed < 2.0, speed
 
 
 def test_a_track_starts_again_after_a_gap_another_tag_or_a_bearing_it_cannot_explain() -> None:

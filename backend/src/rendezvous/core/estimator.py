@@ -40,6 +40,12 @@ __all__ = ["Belief", "Estimator", "EstimatorParams"]
 Emitted = list[tuple[str, dict[str, Any]]]
 
 
+def sighted_motion(p: EstimatorParams) -> bf.Motion:
+    """A group placed by a sighting or located by VHF bearings: a world position the boat then approaches; its motion
+    is its own (world frame, no coupling to the boat, no station keeping toward a range)."""
+    return bf.Motion(p.sighted_speed_sd_mps, p.sighted_tau_s, p.max_speed_mps, 1.0, math.inf, p.max_step_s, 0.0)
+
+
 @dataclass(slots=True)
 class Belief:
     """One tracked whale group: its particle cloud, motion constants and bookkeeping."""
@@ -107,10 +113,7 @@ class Estimator:
         )
 
     def _sighted_motion(self) -> bf.Motion:
-        """A group placed by a sighting: a world position the boat then approaches; its motion is its own (world
-        frame, no coupling to the boat, no station keeping toward a range)."""
-        p = self.p
-        return bf.Motion(p.sighted_speed_sd_mps, p.sighted_tau_s, p.max_speed_mps, 1.0, math.inf, p.max_step_s, 0.0)
+        return sighted_motion(self.p)
 
     def _motion_now(self, b: Belief) -> bf.Motion:
         """The belief's motion constants, with the larger relative-speed std while it is silent."""
@@ -481,7 +484,7 @@ class Estimator:
             v,
             self.p.n_particles,
             self.p.vhf_max_range_m,
-            self.p.sighted_speed_sd_mps,
+            self._sighted_motion(),
             self.p.outlier_prob,
             self.p.vhf_pair_s,
             self._vhf_serial,

@@ -31,7 +31,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from rendezvous.core.angles import angle_diff
-from rendezvous.core.beliefs import Cloud, bearing_loglik, clear_held, resample
+from rendezvous.core.beliefs import Cloud, Motion, bearing_loglik, clear_held, predict, resample
 from rendezvous.core.geo import bearing_deg, destination
 
 FloatArray = NDArray[np.float64]
@@ -66,15 +66,35 @@ LOG_ISOTROPIC = -math.log(360.0)
 
 @dataclass(frozen=True, slots=True)
 class VhfTrack:
-    """A tagged whale located by its VHF bearings alone: equally weighted positions (ENU m) at the time ``t`` (s)
-    of the latest of ``n_bearings`` bearings, none more than ``pair_s`` after the one before. ``serial`` names
-    the run of bearings (a belief's odds of the "elsewhere" hypothesis belong to one run)."""
+    """A tagged whale located by its VHF bearings alone: equally weighted positions (ENU m) and world velocities
+    (m/s) at the time ``t`` (s) of the latest of ``n_bearings`` bearings, none more than ``pair_s`` after the one
+    before. ``serial`` names the run of bearings (a belief's odds of the "elsewhere" hypothesis belong to one run)."""
 
     serial: int
     tag: float | None
     pos: FloatArray
+    vel: FloatArray
     t: float
     n_bearings: int
+
+
+def _swim(rng: np.random.Generator, track: VhfTrack, t: float, motion: Motion) -> tuple[FloatArray, FloatArray]:
+    """The track's points moved to t (s) under ``motion`` (`beliefs.predict` in the world frame: no boat to follow,
+    no station keeping), each keeping its own velocity (an Ornstein-Uhlenbeck process): a whale at the surface
+    swims on at a steady speed and heading, so bearings from one flight locate where it is going, not only where
+    it was."""
+    still = np.zeros(2)
+    c = Cloud(
+        track.pos.copy(),
+        track.vel.copy(),
+        np.zeros(track.pos.shape[0]),
+        np.zeros(track.pos.shape[0], np.int8),
+        track.t,
+        False,
+    )
+    world = Motion(motion.rel_sd, motion.rel_tau, motion.max_speed, 1.0, math.inf, motion.max_step, 0.0)
+    predict(c, max(t, track.t), still, still, still, 0.0, world, rng)
+    return c.pos, c.vel
 
 
 def track_bearing(
@@ -83,7 +103,7 @@ def track_bearing(
     v: HeldBearing,
     n: int,
     max_range_m: float,
-    swim_mps: float,
+    motion: Motion,
     outlier: float,
     pair_s: float,
     serial: int,
@@ -91,14 +111,17 @@ def track_bearing(
     """The tag's track after bearing ``v``, and the log density (per degree) it predicted for ``v``.
 
     A track of another tag, none, or one whose latest bearing is over ``pair_s`` old starts again as ``n`` points
-    along the ray (`ray_points`), named ``serial``; it predicted ``LOG_ISOTROPIC``. Otherwise its points swim
-    (Gaussian steps of ``swim_mps`` x the elapsed time per axis) and are weighed by the bearing, mixed with the
+    along the ray (`ray_points`) with velocities from ``motion``'s stationary law (``rel_sd`` per axis), named
+    ``serial``; it predicted ``LOG_ISOTROPIC``. Otherwise its points swim (`_swim`: ``motion`` in the world frame,
+    ``rel_sd`` and ``rel_tau`` the whale's speed std per axis and its correlation time, capped at ``max_speed``)
+    and are weighed by the bearing, mixed with the
     chance ``outlier`` that the whale is not where the earlier bearings put it (fresh points along the ray), and
     resampled. When that chance wins, the earlier bearings are taken as wrong and the track starts again."""
     fresh = ray_points(rng, n, v.origin, v.bearing_deg, v.sigma_deg, max_range_m)
+    fresh_vel = motion.rel_sd * rng.standard_normal((n, 2))
     if track is None or track.tag != v.tag or v.t - track.t > pair_s:
-        return VhfTrack(serial, v.tag, fresh, v.t, 1), LOG_ISOTROPIC
-    moved = track.pos + (swim_mps * max(v.t - track.t, 0.0)) * rng.standard_normal(track.pos.shape)
+        return VhfTrack(serial, v.tag, fresh, fresh_vel, v.t, 1), LOG_ISOTROPIC
+    moved, vel = _swim(rng, track, v.t, motion)
     # each moved point has prior weight (1 - outlier) / m; each fresh one, drawn from this bearing's own likelihood
     # around the receiver, the isotropic prediction: outlier / (360 n)
     m = moved.shape[0]
@@ -112,9 +135,10 @@ def track_bearing(
     w = np.exp(lw - top)
     log_d = math.log(float(np.sum(w))) + top
     if float(np.sum(w[m:])) > float(np.sum(w[:m])):  # the earlier bearings are more likely wrong than right
-        return VhfTrack(serial, v.tag, fresh, v.t, 1), LOG_ISOTROPIC
+        return VhfTrack(serial, v.tag, fresh, fresh_vel, v.t, 1), LOG_ISOTROPIC
     idx = rng.choice(m + n, size=n, p=w / np.sum(w))
-    return VhfTrack(track.serial, v.tag, np.vstack([moved, fresh])[idx], v.t, track.n_bearings + 1), log_d
+    pos, vels = np.vstack([moved, fresh])[idx], np.vstack([vel, fresh_vel])[idx]
+    return VhfTrack(track.serial, v.tag, pos, vels, v.t, track.n_bearings + 1), log_d
 
 
 def elsewhere_odds(
