@@ -35,7 +35,7 @@ from rendezvous.core.vhf_fix import (
     track_bearing,
 )
 
-__all__ = ["Belief", "Estimator", "EstimatorParams"]
+__all__ = ["Belief", "Estimator", "EstimatorParams", "sighted_motion"]
 
 Emitted = list[tuple[str, dict[str, Any]]]
 

@@ -114,9 +114,9 @@ def track_bearing(
     along the ray (`ray_points`) with velocities from ``motion``'s stationary law (``rel_sd`` per axis), named
     ``serial``; it predicted ``LOG_ISOTROPIC``. Otherwise its points swim (`_swim`: ``motion`` in the world frame,
     ``rel_sd`` and ``rel_tau`` the whale's speed std per axis and its correlation time, capped at ``max_speed``)
-    and are weighed by the bearing, mixed with the
-    chance ``outlier`` that the whale is not where the earlier bearings put it (fresh points along the ray), and
-    resampled. When that chance wins, the earlier bearings are taken as wrong and the track starts again."""
+    and are weighed by the bearing, mixed with the chance ``outlier`` that the whale is not where the earlier
+    bearings put it (fresh points along the ray), and resampled. When that chance wins, the earlier bearings are
+    taken as wrong and the track starts again."""
     fresh = ray_points(rng, n, v.origin, v.bearing_deg, v.sigma_deg, max_range_m)
     fresh_vel = motion.rel_sd * rng.standard_normal((n, 2))
     if track is None or track.tag != v.tag or v.t - track.t > pair_s:
