@@ -174,8 +174,8 @@ def test_a_track_starts_as_the_ray_and_crossing_bearings_locate_the_whale() -> N
 def test_a_track_follows_a_whale_that_swims_on_at_the_surface() -> None:
     """A whale at the surface swims on at a steady speed and heading (the DSWP surfacings: 0.2-2 m/s, nearly
     straight). Here 1.5 m/s east, bearings every 40 s from 250 m around it: the track keeps each point's velocity,
-    so from the fifth bearing on it stays within 30 m. A random walk without velocities (the track before) lagged
-    50-190 m behind the same bearings."""
+    so from the fifth bearing on it stays within 30 m. A random walk without velocities (the track before) was up
+    to 112-193 m off over the same bearings (seeds 0-4)."""
     rng = np.random.default_rng(0)
     track: VhfTrack | None = None
     errors = []
