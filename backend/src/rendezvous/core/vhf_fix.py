@@ -79,21 +79,14 @@ class VhfTrack:
 
 
 def _swim(rng: np.random.Generator, track: VhfTrack, t: float, motion: Motion) -> tuple[FloatArray, FloatArray]:
-    """The track's points moved to t (s) under ``motion`` (`beliefs.predict` in the world frame: no boat to follow,
-    no station keeping), each keeping its own velocity (an Ornstein-Uhlenbeck process): a whale at the surface
-    swims on at a steady speed and heading, so bearings from one flight locate where it is going, not only where
-    it was."""
+    """The track's points moved to t (s) by `beliefs.predict` under a world-frame ``motion`` (no boat to follow, no
+    station keeping: `estimator.sighted_motion`), each keeping its own velocity (an Ornstein-Uhlenbeck process): a
+    whale at the surface swims on at a steady speed and heading, so bearings from one flight locate where it is
+    going, not only where it was."""
     still = np.zeros(2)
-    c = Cloud(
-        track.pos.copy(),
-        track.vel.copy(),
-        np.zeros(track.pos.shape[0]),
-        np.zeros(track.pos.shape[0], np.int8),
-        track.t,
-        False,
-    )
-    world = Motion(motion.rel_sd, motion.rel_tau, motion.max_speed, 1.0, math.inf, motion.max_step, 0.0)
-    predict(c, max(t, track.t), still, still, still, 0.0, world, rng)
+    n = track.pos.shape[0]
+    c = Cloud(track.pos.copy(), track.vel.copy(), np.zeros(n), np.zeros(n, np.int8), track.t, False)
+    predict(c, max(t, track.t), still, still, still, 0.0, motion, rng)
     return c.pos, c.vel
 
 
@@ -112,7 +105,7 @@ def track_bearing(
 
     A track of another tag, none, or one whose latest bearing is over ``pair_s`` old starts again as ``n`` points
     along the ray (`ray_points`) with velocities from ``motion``'s stationary law (``rel_sd`` per axis), named
-    ``serial``; it predicted ``LOG_ISOTROPIC``. Otherwise its points swim (`_swim`: ``motion`` in the world frame,
+    ``serial``; it predicted ``LOG_ISOTROPIC``. Otherwise its points swim (`_swim`: ``motion`` a world-frame one,
     ``rel_sd`` and ``rel_tau`` the whale's speed std per axis and its correlation time, capped at ``max_speed``)
     and are weighed by the bearing, mixed with the chance ``outlier`` that the whale is not where the earlier
     bearings put it (fresh points along the ray), and resampled. When that chance wins, the earlier bearings are
