@@ -14,13 +14,14 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
 import resource
 import sys
 import time
 from pathlib import Path
 from typing import Any
+
+from geographiclib.geodesic import Geodesic
 
 from rendezvous.commands.simulate import run_study
 from rendezvous.sim.study_config import StudyConfig
@@ -35,13 +36,11 @@ TARGETS = {5: (91.5, 92.0, 98.0), 10: (96.6, 97.0, 99.5), 15: (98.3, 98.0, 100.0
 
 
 def recompute(run: dict[str, Any], whale: WhaleTruth, radius: float) -> bool:
-    """Success from the UAV track and the truth alone (equirectangular metres, fine at these ranges)."""
+    """Success from the UAV track and the truth alone (WGS84 geodesic distance)."""
     for t, lon, lat, _alt in run["uav_track"]:
         if whale.at_surface(t):
             wlon, wlat = whale.position(t)
-            dx = math.radians(lon - float(wlon)) * 6371008.8 * math.cos(math.radians(lat))
-            dy = math.radians(lat - float(wlat)) * 6371008.8
-            if math.hypot(dx, dy) <= radius:
+            if Geodesic.WGS84.Inverse(lat, lon, float(wlat), float(wlon), Geodesic.DISTANCE)["s12"] <= radius:
                 return True
     return False
 

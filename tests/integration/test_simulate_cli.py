@@ -8,11 +8,11 @@ from __future__ import annotations
 
 import itertools
 import json
-import math
 from pathlib import Path
 from typing import Any
 
 import pytest
+from geographiclib.geodesic import Geodesic
 
 from rendezvous.cli import main
 from rendezvous.sim.whale import WhaleTruth
@@ -57,14 +57,12 @@ def _simulate(out: Path, runs: int, workers: int, *extra: str) -> dict[str, Any]
 
 
 def _recomputed(run: dict[str, Any], whale: WhaleTruth, radius: float) -> float | None:
-    """First UAV track time within radius of the true whale while it is at the surface (equirectangular metres)."""
+    """First UAV track time within radius of the true whale while it is at the surface (WGS84 geodesic metres)."""
     for t, lon, lat, _alt in run["uav_track"]:
         if not whale.at_surface(t):
             continue
         wlon, wlat = whale.position(t)
-        dx = math.radians(lon - float(wlon)) * 6371008.8 * math.cos(math.radians(lat))
-        dy = math.radians(lat - float(wlat)) * 6371008.8
-        if math.hypot(dx, dy) <= radius:
+        if Geodesic.WGS84.Inverse(lat, lon, float(wlat), float(wlon), Geodesic.DISTANCE)["s12"] <= radius:
             return float(t)
     return None
 

@@ -8,6 +8,7 @@ from collections.abc import Callable
 import numpy as np
 import pytest
 
+from rendezvous.core.dive_model import SurfacingOdds
 from rendezvous.core.estimator import Estimator, EstimatorParams
 from rendezvous.core.geo import LocalFrame
 
@@ -187,6 +188,36 @@ def test_last_seen_diving_seeds_a_resolved_belief() -> None:
     assert float(np.hypot(e - 283.0, n - 283.0)) < 60.0
 
 
+def test_a_whale_seen_diving_is_diving_until_its_silence_says_otherwise() -> None:
+    est = Estimator(EstimatorParams(), np.random.default_rng(0), dive_model=SurfacingOdds())
+    lon, lat = FRAME.to_lonlat(0.0, 0.0)
+    est.on_last_seen(100.0, float(lon), float(lat), 400.0, 45.0, 0.25, 10.0)
+    (b,) = est.snapshot(110.0, particles=False)["beliefs"]
+    assert b["status"] == "silent" and b["dive_since_t"] == 100.0  # its dive began at the sighting
+    assert b["p_surface"] < 0.1  # no click yet, but ten seconds are no evidence of a surfacing
+    est.on_clock(400.0)  # five minutes and no click: the dive model calls it a surfacing after all
+    (b,) = est.snapshot(400.0, particles=False)["beliefs"]
+    assert b["status"] == "surfaced" and b["p_surface"] == 1.0
+
+
+def test_the_odds_of_a_silent_group_at_the_surface_grow_with_its_silence() -> None:
+    odds = SurfacingOdds()
+    p = EstimatorParams()
+    est, _ = run(followed, silent=(300.0, 2000.0), t_end=370.0, params=p)
+    est.dive = odds
+    (b,) = est.beliefs
+    assert b.state.status == "silent"
+    vocal_for = b.state.last_match_t - b.state.vocal_since_t
+    got = [est.p_surface(b, t) for t in (370.0, 380.0, 390.0)]
+    assert got == [odds.p_surfacing(t - b.state.last_match_t, vocal_for) for t in (370.0, 380.0, 390.0)]
+    assert got[0] < p.surfacing_probability < got[2]  # the estimator's own call would flip in between
+    assert got[0] < got[1] < got[2]
+    (snap,) = est.snapshot(380.0, particles=False)["beliefs"]
+    assert snap["p_surface"] == round(got[1], 4)
+    b.state.status = "vocal"
+    assert est.p_surface(b, 380.0) == 0.0
+
+
 def test_sighted_belief_is_not_dragged_by_the_boat_approaching_it() -> None:
     """A sighting is a world position: the boat driving 1 km toward it must not carry the belief along."""
     est = Estimator(EstimatorParams(), np.random.default_rng(0))
@@ -284,6 +315,8 @@ def test_a_silence_whose_clicks_went_to_a_new_belief_is_not_a_surfacing() -> Non
     est, events = run(followed, silent=(260.0, 2000.0), t_end=800.0, extra=fragment)
     (a,) = [b for b in est.beliefs if b.key != 99]
     assert a.state.status == "silent"  # 540 s of silence: a surfacing after 180 s, were it not explained
+    # nor is the silence evidence for the planner: the odds it is at the surface are the dive model's prior
+    assert est.p_surface(a, 800.0) == est.dive.p_surfacing(0.0, a.state.last_match_t - a.state.vocal_since_t)
     assert not any(p.get("status") == "surfaced" for ty, p in events if ty == "belief_status")
     est.on_clock(900.0)  # the fragment falls silent too
     est.on_clock(910.0)

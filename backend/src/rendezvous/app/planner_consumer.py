@@ -163,15 +163,19 @@ class PlannerConsumer:
                 cands.append(Candidate(e, n, float(c.get("weight", 1.0)), float(c.get("sd_m") or 0.0)))
             if not cands:
                 continue
-            phase, since, _ = dive_model.phase_start(
-                str(b.get("status", "vocal")),
-                b.get("status_since_t"),
-                b.get("last_match_t"),
-                t,
-                self.last_seen_t,
-                b.get("dive_since_t"),
-            )
-            out.append(Group(str(b.get("id", f"g{len(out)}")), phase, max(t - since, 0.0), tuple(cands)))
+            status = str(b.get("status", "vocal"))
+            clocks = (b.get("status_since_t"), b.get("last_match_t"), t, self.last_seen_t, b.get("dive_since_t"))
+            phase, since, _ = dive_model.phase_start(status, *clocks)
+            # a silent group may be pausing in its dive: the estimator's odds it is at the surface, and where its dive
+            # stands if not (as if it still clicked). A snapshot without the odds (an older log) counts as surfaced.
+            p_up, dive_since = 1.0, since
+            if status == "silent":
+                p = b.get("p_surface")
+                if isinstance(p, (int, float)) and math.isfinite(p):
+                    p_up = min(max(float(p), 0.0), 1.0)
+                dive_since = dive_model.phase_start("vocal", *clocks)[1]
+            gid = str(b.get("id", f"g{len(out)}"))
+            out.append(Group(gid, phase, max(t - since, 0.0), tuple(cands), p_up, max(t - dive_since, 0.0)))
         return tuple(out)
 
     def _key_near(self, groups: tuple[Group, ...], ref: tuple[str, float, float] | None) -> TargetKey | None:

@@ -385,10 +385,21 @@ class Estimator:
         """A silent belief is not judged surfaced while a belief that started during its silence clicks: those are
         most likely its own clicks, gone to a new belief after it lost them (a wrong range after a turn puts them
         outside its gate). In 5 deg simulations this halved the false surfacings (about 25 per 1.8 h dive cycle of one
-        whale). The belief stays silent, which the planner already reads as "maybe at the surface" (phase
-        "surface"), so a group that really surfaced while another started is still a target; what it keeps is its
-        dive clock (a pause, not a new dive, if it clicks again)."""
+        whale). The belief stays silent, so a group that really surfaced while another started is still a target,
+        with the dive model's prior odds of being at the surface (`p_surface`); it keeps its dive clock (a pause,
+        not a new dive, if it clicks again)."""
         return any(o.state.status == "vocal" and b.key in o.continues for o in self.beliefs)
+
+    def p_surface(self, b: Belief, t: float) -> float:
+        """Probability (0..1) that belief b's group is at the surface at t: 0 while it clicks, 1 once surfaced; for a
+        silent one, the dive model's odds that its silence is the end of the dive rather than a pause. A silence
+        another belief's clicks explain (`_silence_explained`) is no evidence: its odds stay the prior, that the
+        dive ends within the model's window."""
+        s = b.state
+        if s.status != "silent":
+            return 0.0 if s.status == "vocal" else 1.0
+        silent_for = 0.0 if self._silence_explained(b) else max(t - s.last_match_t, 0.0)
+        return float(self.dive.p_surfacing(silent_for, s.last_match_t - s.vocal_since_t))
 
     def _publish(self, b: Belief, t: float) -> Emitted:
         self._published += 1
@@ -583,7 +594,7 @@ class Estimator:
             self._serial,
             cloud,
             self._sighted_motion(),
-            StatusState("silent", t, t, t),
+            StatusState("silent", t, t, t, dive_since_t=t),  # seen diving: its dive began now
             t,
             n_matches=self.p.confirm_matches,
         )
@@ -653,6 +664,7 @@ class Estimator:
                 "status_since_t": b.state.since_t,
                 "dive_since_t": b.state.dive_since_t,
                 "last_match_t": b.state.last_match_t,
+                "p_surface": round(self.p_surface(b, t), 4),
                 "resolved": not b.cloud.paired,
                 "amplitude_db": None if b.amplitude_db is None else round(b.amplitude_db, 2),
             }

@@ -323,11 +323,18 @@ def decide(
 def _nothing_soon(
     groups: tuple[Group, ...], state: PlanningState, p: PlannerParams, dive: dive_model.DiveParams
 ) -> bool:
-    """Grounded shortcut: every group is diving and unlikely (< 2 %) to surface within one battery's flight."""
-    if any(g.phase == "surface" for g in groups):
-        return False
+    """Grounded shortcut: every group is unlikely (< 2 %) to be at the surface, or to surface, within one battery's
+    flight: diving, or silent in what is most likely a pause in its dive (`Group.p_surface`)."""
     horizon = state.battery_s + state.uav.ready_in_s
-    return all(float(dive_model.prob_transition_within("dive", g.elapsed_s, horizon, dive)) < 0.02 for g in groups)
+
+    def p_soon(g: Group) -> float:
+        up = g.p_surface if g.phase == "surface" else 0.0
+        if up >= 1.0:
+            return 1.0
+        elapsed = g.dive_elapsed_s if g.phase == "surface" else g.elapsed_s
+        return up + (1.0 - up) * float(dive_model.prob_transition_within("dive", elapsed, horizon, dive))
+
+    return all(p_soon(g) < 0.02 for g in groups)
 
 
 def _choose(state: PlanningState, params: PlannerParams, alts: list[Alternative]) -> PlanDecision:

@@ -86,12 +86,18 @@ class Candidate:
 
 @dataclass(frozen=True, slots=True)
 class Group:
-    """A whale group: dive phase, seconds spent in it so far, whether its surfacing was detected, candidates."""
+    """A whale group: dive phase, seconds spent in it so far, candidates.
+
+    A group in the surface phase is there with probability `p_surface` (the estimator's odds for a silence: the end
+    of the dive, or a pause in it); otherwise it is still diving, `dive_elapsed_s` into its dive.
+    """
 
     id: str
     phase: Literal["dive", "surface"]
     elapsed_s: float
     candidates: tuple[Candidate, ...]
+    p_surface: float = 1.0
+    dive_elapsed_s: float = 0.0
 
 
 @dataclass(frozen=True, slots=True)

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from geographiclib.geodesic import Geodesic
 
 from rendezvous.app.pipeline import MemoryLog, Pipeline
 from rendezvous.app.pipeline_types import Consumer, StoredEvent
@@ -26,6 +27,9 @@ from rendezvous.sim.memo_frame import MemoFrame
 from rendezvous.sim.sensors import ArrayConfig, TowedArray, VhfConfig, vhf_aoa
 from rendezvous.sim.study_config import StudyConfig, run_seed
 from rendezvous.sim.whale import WhaleTruth
+
+NEAR_SLACK_M = 1.0
+"""Within the radius plus this (ENU m), a fix is checked by geodesic distance (`_Run._met`)."""
 
 ConsumerFactory = Callable[[StudyConfig, int], list[Consumer]]
 UavFactory = Callable[[StudyConfig, LocalFrame, tuple[float, float]], UavModel]
@@ -176,9 +180,10 @@ class _Run:
         uav.step(t, dt, self.boat_pos, boat.velocity)
         up = uav.position()
         if uav.airborne():
-            self.uav_track.append([t, *self._ll7(up), round(uav.alt_m(), 1)])
-            near = math.dist(up, wpos) <= self.cfg.rendezvous_radius_m
-            if self.first_rv is None and near and self.whale.at_surface(t):
+            fix = self._ll7(up)
+            self.uav_track.append([t, *fix, round(uav.alt_m(), 1)])
+            near = math.dist(up, wpos) <= self.cfg.rendezvous_radius_m + NEAR_SLACK_M
+            if self.first_rv is None and near and self.whale.at_surface(t) and self._met(t, fix):
                 self.first_rv = t
         tick = round(t - self.start_t) % 10 == 0
         if tick:
@@ -197,6 +202,14 @@ class _Run:
             v = vhf_aoa(t, self.vhf, up, self.lonlat(up), wpos, self.rng)
             if v is not None:
                 self.feed("vhf_aoa", t, v)
+
+    def _met(self, t: float, fix: list[float]) -> bool:
+        """Success as an evaluation recomputes it from the output: the recorded UAV fix (lon, lat, rounded as
+        written) within the radius of the truth's whale position, by WGS84 geodesic distance. The ENU distance of
+        the run's frame agrees to millimetres, but a rendezvous on the radius's edge must count the same both ways."""
+        wlon, wlat = self.whale.position(t)
+        d = Geodesic.WGS84.Inverse(fix[1], fix[0], float(wlat), float(wlon), Geodesic.DISTANCE)["s12"]
+        return bool(d <= self.cfg.rendezvous_radius_m)
 
     def record(self) -> dict[str, Any]:
         u = self.uav
