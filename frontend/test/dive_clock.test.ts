@@ -60,6 +60,18 @@ describe("dive clocks", () => {
     assert.equal(surfaced.state, "surface");
     assert.equal(surfaced.alert, true);
     assert.equal(diveClockView(clock(SILENT), 1600 + 120).stale, true);
+    assert.match(v.text, /^likely at the surface; dives again in ~7 min/, "an older server: no odds");
+  });
+
+  it("silent with the estimator's odds: says how likely a surfacing is, and still does not alert", () => {
+    const c = clock({ ...SILENT, p_surface: 0.3 });
+    assert.equal(c.p_surface, 0.3);
+    const v = diveClockView(c, 1600);
+    assert.equal(v.state, "surface");
+    assert.equal(v.alert, false);
+    assert.match(v.text, /^silent: 30 % likely at the surface, else a pause in its dive; if up, dives again in ~7 min/);
+    assert.equal(clock({ ...SILENT, p_surface: "x" }).p_surface, null);
+    assert.equal(clock({ ...SILENT, p_surface: 7 }).p_surface, 1);
   });
 
   it("orders open windows first and alerts only on a change seen by this tablet", () => {

@@ -50,7 +50,12 @@ export function parseDiveClock(v: unknown): DiveClock | null {
   const phase = v.phase === "surface" ? "surface" : "dive";
   return { id: v.id, status: typeof v.status === "string" ? v.status : "unknown", phase,
     basis: typeof v.basis === "string" ? v.basis : "", since_t: since, t, at_surface: v.at_surface === true || phase === "surface",
-    opens_t: opens, overdue_t: overdue, start_t: start, end_t: end };
+    opens_t: opens, overdue_t: overdue, start_t: start, end_t: end, p_surface: odds(v.p_surface) };
+}
+
+function odds(v: unknown): number | null {
+  const p = num(v);
+  return p === null ? null : Math.min(1, Math.max(0, p));
 }
 
 /** A list of dive clocks; anything malformed is dropped. Not a list: null (keep what we had). */
@@ -79,8 +84,12 @@ export function diveClockView(c: DiveClock, now: number, staleAfterS = 60): Dive
   const base = { id: c.id, status: c.status, sinceS, sinceLabel: SINCE[c.basis] ?? "since status change", stale };
   if (c.at_surface) {
     const r: [number, number, number] = [rel(c.end_t[0]), rel(c.end_t[1]), rel(c.end_t[2])];
-    const text = r[2] <= 0 ? "surface stay longer than the model expects: may dive any moment"
-      : `likely at the surface; dives again in ~${formatMin(r[1])} (${formatMin(r[0])}–${formatMin(r[2])})`;
+    const stay = r[2] <= 0 ? "surface stay longer than the model expects: may dive any moment"
+      : `dives again in ~${formatMin(r[1])} (${formatMin(r[0])}–${formatMin(r[2])})`;
+    // a silent group with the estimator's odds: how likely the silence is a surfacing rather than a pause
+    const text = c.status === "silent" && c.p_surface !== null
+      ? `silent: ${Math.round(100 * c.p_surface)} % likely at the surface, else a pause in its dive; if up, ${stay}`
+      : r[2] <= 0 ? stay : `likely at the surface; ${stay}`;
     // silent may be a pause in clicking: only a surfacing the estimator believes (surfaced) alerts
     return { ...base, state: "surface", opensInS: null, rangeS: r, text, alert: c.status === "surfaced" };
   }

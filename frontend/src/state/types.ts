@@ -101,6 +101,8 @@ export interface DiveClock {
   overdue_t: number;
   start_t: [number, number, number];
   end_t: [number, number, number];
+  /** silent only: the estimator's odds (0..1) that the group is at the surface, not pausing in its dive; else null */
+  p_surface: number | null;
 }
 
 export interface Rejected {

@@ -58,10 +58,20 @@ def test_silent_group_is_at_the_surface_since_its_clicks_stopped() -> None:
     clock = dive_clock({"id": "g2", "status": "silent", "status_since_t": 1560.0, "last_match_t": 1500.0}, 1600.0)
     assert clock["phase"] == "surface" and clock["at_surface"] and clock["basis"] == "clicks_stopped"
     assert clock["since_t"] == 1500.0 and clock["elapsed_s"] == 100.0
+    assert clock["p_surface"] is None  # a snapshot without the estimator's odds
+
     assert clock["start_t"] == [1500.0, 1500.0, 1500.0] and clock["opens_t"] == 1500.0
     assert clock["overdue_t"] == pytest.approx(1500.0 + 540.0 + 1.6449 * 180.0, abs=STEP_S)  # 95 % surface stay
     # surface 540 +- 180 s: 5 % at 540 - 1.645 * 180 = 244 s, median 540 s, 95 % 836 s of stay, 100 s already spent
     assert [e - 1600.0 for e in clock["end_t"]] == pytest.approx([144.0, 440.0, 736.0], abs=STEP_S + 1.0)
+
+
+def test_a_silent_groups_odds_of_being_at_the_surface_are_passed_on() -> None:
+    b = {"id": "g2", "status": "silent", "status_since_t": 1560.0, "last_match_t": 1500.0, "p_surface": 0.31234}
+    assert dive_clock(b, 1600.0)["p_surface"] == 0.312
+    assert dive_clock(b | {"p_surface": float("nan")}, 1600.0)["p_surface"] is None
+    assert dive_clock(b | {"status": "surfaced", "p_surface": 1.0}, 1600.0)["p_surface"] is None  # no doubt then
+    assert dive_clock(b | {"status": "vocal", "p_surface": 0.0}, 1600.0)["p_surface"] is None
 
 
 def test_operator_sighting_dates_the_dive_and_params_are_used() -> None:

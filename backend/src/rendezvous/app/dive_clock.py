@@ -3,7 +3,7 @@ window of the dive model (core/dive_model.py), conditioned on the belief's statu
 
 Same reading of a belief as the planner (`core.dive_model.phase_start`): `vocal` = diving since its clicks began
 (or since the crew's `last_seen_diving` sighting just before); `silent` / `surfaced` = at the surface since the
-clicks stopped.
+clicks stopped (a silent one only with the estimator's odds `p_surface`, passed on: it may be a pause).
 Window times are absolute (the snapshot's time base: trace or UTC seconds), so the console can count down against the
 server clock between snapshots. Pure function of the snapshot; display only (`rendezvous track` never calls it).
 
@@ -15,6 +15,7 @@ time already spent, for "likely in N-M min".
 
 from __future__ import annotations
 
+import math
 from functools import lru_cache
 from typing import Any
 
@@ -67,7 +68,17 @@ def dive_clock(
         "end_t": end,
         "start_mean_t": _r(t + w.start_mean_s),
         "end_mean_t": _r(t + w.end_mean_s),
+        "p_surface": _p_surface(belief),
     }
+
+
+def _p_surface(belief: dict[str, Any]) -> float | None:
+    """The estimator's odds that a silent group is at the surface (not pausing in its dive); None otherwise or when
+    the snapshot has none."""
+    p = belief.get("p_surface")
+    if belief.get("status") != "silent" or not isinstance(p, (int, float)) or not math.isfinite(p):
+        return None
+    return round(min(max(float(p), 0.0), 1.0), 3)
 
 
 def dive_clocks(
