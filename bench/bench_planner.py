@@ -1,7 +1,8 @@
 """Planner decision latency at M = 1000 particles (targets.md: p95 floor 200 ms, goal 50 ms).
 
 States cover what the field sees: grounded with a group just surfaced, grounded late in a dive, airborne over
-two groups with bimodal candidates, and airborne after sweeping a candidate (negative information). Every
+two groups with bimodal candidates, airborne after sweeping a candidate (negative information), and grounded with
+a silent group that may be pausing in its dive (surface and dive schedules mixed). Every
 decision is timed with perf_counter; p50/p95/max over all decisions are written to bench/results/planner.json.
 """
 
@@ -23,11 +24,11 @@ FLOOR_MS, GOAL_MS = 200.0, 50.0
 
 def states(rng: np.random.Generator) -> list[PlanningState]:
     out = []
-    for k in range(40):
+    for k in range(50):
         c = (Candidate(*rng.uniform(-1200, 1200, 2), 0.7, 150.0), Candidate(*rng.uniform(-1200, 1200, 2), 0.3, 150.0))
         d = (Candidate(*rng.uniform(-1500, 1500, 2), 0.5, 250.0), Candidate(*rng.uniform(-1500, 1500, 2), 0.5, 250.0))
         boat = BoatState(0.0, 0.0, *rng.uniform(-3, 3, 2))
-        kind = k % 4
+        kind = k % 5
         if kind == 0:
             gs, uav, swept = (Group("g1", "surface", 90.0, c),), UavState(0, 0, False, 600.0), ()
         elif kind == 1:
@@ -35,6 +36,8 @@ def states(rng: np.random.Generator) -> list[PlanningState]:
         elif kind == 2:
             gs = (Group("g1", "surface", 200.0, c), Group("g2", "dive", 900.0, d))
             uav, swept = UavState(*rng.uniform(-500, 500, 2), True, 420.0, 0.0, 30.0), ()
+        elif kind == 4:
+            gs, uav, swept = (Group("g1", "surface", 75.0, c, 0.3, 1300.0),), UavState(0, 0, False, 600.0), ()
         else:
             gs = (Group("g1", "surface", 400.0, c),)
             sweep = [
