@@ -8,9 +8,11 @@ from collections.abc import Callable
 import numpy as np
 import pytest
 
+from rendezvous.core.beliefs import candidates
 from rendezvous.core.dive_model import SurfacingOdds
-from rendezvous.core.estimator import Estimator, EstimatorParams
+from rendezvous.core.estimator import Estimator, EstimatorParams, sighted_motion
 from rendezvous.core.geo import LocalFrame
+from rendezvous.core.grouping import Cluster
 
 FRAME = LocalFrame(-61.41, 15.27)
 TOW = 100.0
@@ -216,6 +218,30 @@ def test_the_odds_of_a_silent_group_at_the_surface_grow_with_its_silence() -> No
     assert snap["p_surface"] == round(got[1], 4)
     b.state.status = "vocal"
     assert est.p_surface(b, 380.0) == 0.0
+
+
+def _reacquired(world_frame: bool) -> list[float]:
+    """Candidate weights of the followed whale's belief, resolved by the turn, re-acquired on its true axis after a
+    silence; as a belief that follows the boat, or as one placed in the world frame (a sighting, a cross fix)."""
+    est, _ = run(followed, t_end=1000.0)
+    (b,) = est.beliefs
+    assert max(k.weight for k in candidates(b.cloud)) > 0.9  # the turn resolved the mirror
+    if world_frame:
+        b.motion = sighted_motion(est.p)
+    b.state.status = "silent"
+    p, h = array_pose(1010.0)
+    axis = true_axis(followed, 1010.0)
+    c = Cluster(axis, 1.0, 1.0, 1010.0, float(p[0]), float(p[1]), h, ((h + axis) % 360, (h - axis) % 360), None, 4)
+    est._reopen(b, c)
+    return [k.weight for k in candidates(b.cloud)]
+
+
+def test_a_belief_heard_again_after_a_silence_restarts_both_mirrors_weighted_by_its_coast() -> None:
+    assert max(_reacquired(world_frame=False)) > 0.8  # the outlier term (0.2) caps it
+
+
+def test_a_world_frame_belief_heard_again_restarts_both_mirrors_at_equal_weight() -> None:
+    assert _reacquired(world_frame=True) == pytest.approx([0.5, 0.5], abs=1e-9)
 
 
 def test_sighted_belief_is_not_dragged_by_the_boat_approaching_it() -> None:

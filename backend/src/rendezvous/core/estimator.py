@@ -303,6 +303,10 @@ class Estimator:
         While silent the boat may have turned, so the old cloud can lie near either new mirror line; each new
         hypothesis gets the coasted cloud's density at its mean (mixed with ``reopen_outlier`` of "anywhere within
         three prior ranges"), instead of the coasted cloud being carved by the new bearing alone.
+
+        A belief placed in the world frame (a sighting or a VHF cross fix: its motion follows no boat) restarts both
+        at equal weight. Its coast is a free swim with no range prior, and weighting by it did worse: in the 10-run
+        noise study (seed 100) the range prior's area for the outlier term gave 116 m at 5 deg against 87 m.
         """
         here = np.array([c.east, c.north])
         old = b.cloud
@@ -324,6 +328,9 @@ class Estimator:
             max(sd, 0.3),
             self.p.relative_speed_sd_mps,
         )
+        if b.motion.follow == 0.0:
+            b.cloud = new
+            return
         spread = np.sqrt(np.sum(w @ (old.pos - w @ old.pos) ** 2))
         bw2 = max(30.0, 0.5 * float(spread)) ** 2
         area = np.pi * (3.0 * b.motion.range_median) ** 2
