@@ -15,7 +15,7 @@ from rendezvous.core.planning_types import BoatState, Candidate, Group, PlannerP
 
 P = PlannerParams(n_particles=2000, flight_time_s=600.0)
 CANDS = (Candidate(700.0, 300.0, 0.7, 80.0), Candidate(-650.0, 350.0, 0.3, 80.0))
-# the floor of a dive: a whale 2 min into its dive cannot surface within the next 10 min
+# the floor of a dive (19 min by default): no dive ends before it
 FLOOR_S = dive_model.DEFAULT.floor_sigmas * dive_model.DEFAULT.dive_sd_s
 
 
