@@ -276,7 +276,10 @@ def test_first_approval_counts_and_the_other_tablet_sees_who_approved(
         assert flash_b.get_attribute("data-by") == "operator"
         assert "approved by operator" in flash_b.inner_text()
         assert page_b.locator(f"[data-testid=proposal-card][data-id='{pid}']").count() == 0
-        flash_b.scroll_into_view_if_needed()
+        try:  # for the screenshot only: on a slow machine the note may be re-rendered or gone by now
+            flash_b.scroll_into_view_if_needed(timeout=2_000)
+        except Exception:  # noqa: BLE001 - playwright's Error: element detached
+            pass
         page_b.screenshot(path=str(output_dir / "approval-2-tablet-b-sees-who-approved.png"))
 
         # Tablet A: its own answer (the proposal's commands and their outcomes at the check point).
