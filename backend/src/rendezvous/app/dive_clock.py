@@ -68,17 +68,17 @@ def dive_clock(
         "end_t": end,
         "start_mean_t": _r(t + w.start_mean_s),
         "end_mean_t": _r(t + w.end_mean_s),
-        "p_surface": _p_surface(belief),
+        "p_surface": None if (odds := surface_odds(belief)) is None else round(odds, 3),
     }
 
 
-def _p_surface(belief: dict[str, Any]) -> float | None:
-    """The estimator's odds that a silent group is at the surface (not pausing in its dive); None otherwise or when
-    the snapshot has none."""
+def surface_odds(belief: dict[str, Any]) -> float | None:
+    """The estimator's odds (0..1) that a silent snapshot belief is at the surface, not pausing in its dive; None
+    for any other status or when the snapshot has none (an older log)."""
     p = belief.get("p_surface")
     if belief.get("status") != "silent" or not isinstance(p, (int, float)) or not math.isfinite(p):
         return None
-    return round(min(max(float(p), 0.0), 1.0), 3)
+    return min(max(float(p), 0.0), 1.0)
 
 
 def dive_clocks(

@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 
+from rendezvous.app.dive_clock import surface_odds
 from rendezvous.app.pipeline_types import Emission, StoredEvent
 from rendezvous.contracts.proposals import BeliefRef, DecisionKind, Proposal, ProposalAlternative, ProposalCommand
 from rendezvous.core import dive_model, safety
@@ -168,12 +169,9 @@ class PlannerConsumer:
             phase, since, _ = dive_model.phase_start(status, *clocks)
             # a silent group may be pausing in its dive: the estimator's odds it is at the surface, and where its dive
             # stands if not (as if it still clicked). A snapshot without the odds (an older log) counts as surfaced.
-            p_up, dive_since = 1.0, since
-            if status == "silent":
-                p = b.get("p_surface")
-                if isinstance(p, (int, float)) and math.isfinite(p):
-                    p_up = min(max(float(p), 0.0), 1.0)
-                dive_since = dive_model.phase_start("vocal", *clocks)[1]
+            odds = surface_odds(b)
+            p_up = 1.0 if odds is None else odds
+            dive_since = dive_model.phase_start("vocal", *clocks)[1] if status == "silent" else since
             gid = str(b.get("id", f"g{len(out)}"))
             out.append(Group(gid, phase, max(t - since, 0.0), tuple(cands), p_up, max(t - dive_since, 0.0)))
         return tuple(out)
