@@ -49,7 +49,10 @@ def run(
     extra: Callable[[Estimator, float], None] | None = None,
     params: EstimatorParams | None = None,
     det_std: float = 1.0,
+    other: tuple[Callable[[float], np.ndarray], float] | None = None,
 ) -> tuple[Estimator, list[tuple[str, dict]]]:
+    """Batches every 10 s of clicks every 2 s from `whale` (none inside `silent`), and from `other` = (a second
+    source, from when it clicks) if given."""
     est = Estimator(params or EstimatorParams(), np.random.default_rng(seed))
     rng = np.random.default_rng(100 + seed)
     events: list[tuple[str, dict]] = []
@@ -65,6 +68,10 @@ def run(
                     continue
                 axis = true_axis(whale, float(td)) + noise_deg * rng.standard_normal()
                 dets.append((float(td), float(np.clip(axis, 0, 180)), det_std, None))
+            for td in np.arange(t - 8.0, t + 0.5, 2.0):
+                if other and td >= other[1]:
+                    axis = true_axis(other[0], float(td)) + noise_deg * rng.standard_normal()
+                    dets.append((float(td), float(np.clip(axis, 0, 180)), det_std, None))
             p, h = array_pose(t)
             alon, alat = FRAME.to_lonlat(p[0], p[1])
             events += est.on_batch(t, float(alon), float(alat), h, dets)
@@ -264,7 +271,7 @@ def test_the_same_group_tracked_twice_loses_its_duplicate() -> None:
     def clone(est: Estimator, t: float) -> None:
         if t == 300.0:
             twin = copy.deepcopy(est.beliefs[0])
-            twin.id, twin.key = "g9", 99
+            twin.id, twin.key, twin.created_t = "g9", 99, t
             est.beliefs.append(twin)
 
     est, events = run(followed, t_end=600.0, extra=clone)
@@ -301,7 +308,7 @@ def test_a_group_re_acquired_mid_dive_keeps_the_dive_start() -> None:
     def clone(est: Estimator, t: float) -> None:
         if t == 300.0:  # the same group, tracked again from a later start
             twin = copy.deepcopy(est.beliefs[0])
-            twin.id, twin.key = "g9", 99
+            twin.id, twin.key, twin.created_t = "g9", 99, t
             twin.state.dive_since_t = 300.0
             est.beliefs.append(twin)
 
@@ -331,7 +338,7 @@ def test_a_silence_whose_clicks_went_to_a_new_belief_is_not_a_surfacing() -> Non
     def fragment(est: Estimator, t: float) -> None:
         if t == 340.0:  # the group is silent by now (no clicks since 260 s)
             twin = copy.deepcopy(est.beliefs[0])
-            twin.id, twin.key = "g9", 99
+            twin.id, twin.key, twin.created_t = "g9", 99, t
             twin.state.status, twin.continues = "vocal", frozenset({est.beliefs[0].key})
             est.beliefs.append(twin)
         for b in est.beliefs:
@@ -347,6 +354,49 @@ def test_a_silence_whose_clicks_went_to_a_new_belief_is_not_a_surfacing() -> Non
     est.on_clock(900.0)  # the fragment falls silent too
     est.on_clock(910.0)
     assert a.state.status == "surfaced"
+
+
+def astern(t: float) -> np.ndarray:
+    """A source 300 m west and 300 m south of the boat (axis angle about 124 deg against `followed`'s 41 deg): far
+    outside the gate of a belief on `followed`."""
+    return boat_path(t) + np.array([-300.0, -300.0])
+
+
+def _groups_besides(est: Estimator, key: int) -> list[int]:
+    return [b.key for b in est.beliefs if b.key != key]
+
+
+def test_clicks_that_start_a_belief_in_the_first_batch_a_group_misses_explain_its_silence() -> None:
+    """A duplicate most often starts in the first batch its group's clicks miss its gate, a minute before the group
+    is labelled silent: it explains that silence too (no false surfacing while it clicks)."""
+    # the group's last clicks are in the batch at 270 s; the batch at 280 s hears only the other source
+    est, events = run(followed, silent=(271.0, 2000.0), t_end=590.0, other=(astern, 272.0))
+    a = est.beliefs[0]
+    (other,) = [b for b in est.beliefs if b.key != a.key]
+    assert a.key in other.continues and other.created_t > a.state.last_match_t
+    assert a.state.status == "silent"  # 320 s of silence: a surfacing after 180 s, were it not explained
+    assert not any(p.get("status") == "surfaced" for ty, p in events if ty == "belief_status")
+
+
+def test_a_group_heard_in_the_same_batch_as_a_new_one_still_surfaces() -> None:
+    """A second group first heard in a batch that also heard the first is a group of its own: the first one's later
+    silence is evidence as before."""
+    est, events = run(followed, silent=(271.0, 2000.0), t_end=590.0, other=(astern, 262.0))
+    a = est.beliefs[0]
+    (other,) = [b for b in est.beliefs if b.key != a.key]
+    assert a.key not in other.continues
+    assert a.state.status == "surfaced"
+
+
+def test_a_belief_started_before_a_group_clicks_again_does_not_explain_its_next_silence() -> None:
+    """The explanation holds for the silence the new belief started in: once the group clicks again, a belief started
+    earlier is no longer its clicks gone elsewhere."""
+    est, _ = run(followed, silent=(271.0, 2000.0), t_end=300.0, other=(astern, 272.0))
+    a = est.beliefs[0]
+    (other,) = [b for b in est.beliefs if b.key != a.key]
+    assert est._silence_explained(a)
+    a.state.last_match_t = other.created_t + 10.0  # it clicked again after the other started
+    assert not est._silence_explained(a)
 
 
 def _vhf_toward(est: Estimator, t: float, origin: tuple[float, float], target: tuple[float, float]) -> list:

@@ -63,7 +63,8 @@ class Belief:
     shadowed_by: int | None = None
     """Key of the belief that took the latest of those clusters (the group this one would duplicate)."""
     continues: frozenset[int] = frozenset()
-    """Keys of the beliefs that were silent (not judged surfaced) when this one started: it may be their clicks."""
+    """Keys of the beliefs silent (not judged surfaced), or vocal but unheard in its first batch, when this one started:
+    it may be their clicks."""
     vhf_odds: tuple[int, float] | None = None
     """(serial of a tag's VHF track, log odds that the whale is where that track says rather than here)."""
 
@@ -170,7 +171,7 @@ class Estimator:
             if bi is not None:
                 out += self._update(self.beliefs[bi], c)
             elif c.n >= self.p.min_cluster_detections and ci not in gated and self._start_ok(c):
-                out += self._new_belief(c)
+                out += self._new_belief(c, set(matched.values()))
             self.clusters.append(self._cluster_view(c, self.beliefs[bi] if bi is not None else None))
         self._carry_dive_starts(matched, feasible)
         out += self.on_clock(t)
@@ -348,7 +349,8 @@ class Estimator:
         instead would never start a belief where every bearing is noisier than that, however many agree."""
         return float(np.hypot(self.p.bearing_sys_deg, c.sigma_deg)) <= self.p.start_max_sigma_deg
 
-    def _new_belief(self, c: Cluster) -> Emitted:
+    def _new_belief(self, c: Cluster, heard: set[int]) -> Emitted:
+        """Start a belief on cluster c; `heard`: indices of the beliefs matched in this batch."""
         self._serial += 1
         cloud = bf.init_cloud(
             self.rng,
@@ -363,7 +365,13 @@ class Estimator:
             self.p.relative_speed_sd_mps,
         )
         state = StatusState("vocal", c.t, c.t, c.t, dive_since_t=self._dive_in_progress(c.t))
-        cont = frozenset(b.key for b in self.beliefs if b.state.status == "silent")
+        # the groups whose clicks these may be: the silent ones, and the vocal ones this batch did not hear (a
+        # duplicate most often starts in the batch after its group's last match, before that group is labelled silent)
+        cont = frozenset(
+            b.key
+            for j, b in enumerate(self.beliefs)
+            if b.state.status == "silent" or (b.state.status == "vocal" and j not in heard)
+        )
         self.beliefs.append(
             Belief(self._serial, cloud, self._motion(), state, c.t, amplitude_db=c.amplitude_db, continues=cont)
         )
@@ -389,13 +397,16 @@ class Estimator:
         return min([t, *starts])
 
     def _silence_explained(self, b: Belief) -> bool:
-        """A silent belief is not judged surfaced while a belief that started during its silence clicks: those are
+        """A silent belief is not judged surfaced while a belief that started after its last click clicks: those are
         most likely its own clicks, gone to a new belief after it lost them (a wrong range after a turn puts them
-        outside its gate). In 5 deg simulations this halved the false surfacings (about 25 per 1.8 h dive cycle of one
-        whale). The belief stays silent, so a group that really surfaced while another started is still a target,
-        with the dive model's prior odds of being at the surface (`p_surface`); it keeps its dive clock (a pause,
-        not a new dive, if it clicks again)."""
-        return any(o.state.status == "vocal" and b.key in o.continues for o in self.beliefs)
+        outside its gate). In 5 deg simulations counting the beliefs started once it was labelled silent halved the
+        false surfacings (about 25 per 1.8 h dive cycle of one whale); a duplicate most often starts in the minute
+        before that label, in the first batch that missed it, and counts too. The belief stays silent, so a group that
+        really surfaced while another started is still a target, with the dive model's prior odds of being at the
+        surface (`p_surface`); it keeps its dive clock (a pause, not a new dive, if it clicks again). Once it clicks
+        again, a belief started before that click no longer explains a later silence."""
+        last = b.state.last_match_t
+        return any(o.state.status == "vocal" and b.key in o.continues and o.created_t > last for o in self.beliefs)
 
     def p_surface(self, b: Belief, t: float) -> float:
         """Probability (0..1) that belief b's group is at the surface at t: 0 while it clicks, 1 once surfaced; for a
