@@ -386,6 +386,7 @@ def test_a_group_heard_in_the_same_batch_as_a_new_one_still_surfaces() -> None:
     (other,) = [b for b in est.beliefs if b.key != a.key]
     assert a.key not in other.continues
     assert a.state.status == "surfaced"
+    assert any(p.get("id") == a.id and p.get("status") == "surfaced" for ty, p in events if ty == "belief_status")
 
 
 def test_a_belief_started_before_a_group_clicks_again_does_not_explain_its_next_silence() -> None:
