@@ -42,6 +42,10 @@ pytestmark = pytest.mark.e2e
 
 UAV_TIMEOUT_MS = 30_000
 PROPOSAL_TIMEOUT_MS = 60_000
+FIRST_PROPOSAL_TIMEOUT_MS = 420_000
+"""The demo runs at 10x, so 420 s is 70 min of its encounter, longer than a dive and its surfacing: the planner
+proposes only when a surfacing is likely within a battery (a silent group may be pausing in its dive), so the first
+proposal can take a whole dive (run alone, this test's came after 3.5 min)."""
 CONTROLS = (
     "[data-testid^=uav-cmd-], [data-testid=uav-stop], [data-testid=uav-rtl], [data-testid=uav-actions],"
     " [data-testid^=mode-][data-testid$=-manual], [data-testid^=mode-][data-testid$=-approve],"
@@ -256,6 +260,7 @@ def test_operator_takes_off_flies_stops_and_returns(
     assert_stayed_local(guard)
 
 
+@pytest.mark.timeout(780)  # the first proposal may take a dive (FIRST_PROPOSAL_TIMEOUT_MS)
 def test_first_approval_counts_and_the_other_tablet_sees_who_approved(
     browser: Any, demo_server: Server, output_dir: Path
 ) -> None:
@@ -312,16 +317,17 @@ def approve_a_fresh_proposal(page_a: Any, page_b: Any, output_dir: Path, attempt
         page_a.screenshot(path=str(output_dir / "approval-1-holding-on-tablet-a.png"))
 
     for attempt in range(attempts):
+        wait_ms = FIRST_PROPOSAL_TIMEOUT_MS if attempt == 0 else PROPOSAL_TIMEOUT_MS
         card = page_a.locator("[data-testid=proposal-card][data-status=pending]").last
         try:
             page_a.wait_for_function(
                 "(seen) => [...document.querySelectorAll('[data-testid=proposal-card][data-status=pending]')]"
                 ".some(c => !seen.includes(c.dataset.id))",
                 arg=sorted(seen),
-                timeout=PROPOSAL_TIMEOUT_MS,
+                timeout=wait_ms,
             )
         except Exception:  # noqa: BLE001 - playwright's TimeoutError
-            pytest.skip(f"the demo made no (new) proposal in {PROPOSAL_TIMEOUT_MS / 1000:.0f} s: nothing to approve")
+            pytest.skip(f"the demo made no (new) proposal in {wait_ms / 1000:.0f} s: nothing to approve")
         pid = str(card.get_attribute("data-id"))
         seen.add(pid)
         try:
