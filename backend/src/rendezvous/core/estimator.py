@@ -350,7 +350,9 @@ class Estimator:
         return float(np.hypot(self.p.bearing_sys_deg, c.sigma_deg)) <= self.p.start_max_sigma_deg
 
     def _new_belief(self, c: Cluster, heard: set[int]) -> Emitted:
-        """Start a belief on cluster c; `heard`: indices of the beliefs matched in this batch."""
+        """Start a belief on cluster c; `heard`: indices of the beliefs matched in this batch. A belief started
+        earlier in the same batch is unheard too: a fragment of the same group, whose silence this one explains if
+        it clicks no more after this one started."""
         self._serial += 1
         cloud = bf.init_cloud(
             self.rng,
