@@ -389,18 +389,15 @@ def test_a_group_heard_in_the_same_batch_as_a_new_one_still_surfaces() -> None:
     assert any(p.get("id") == a.id and p.get("status") == "surfaced" for ty, p in events if ty == "belief_status")
 
 
-def test_two_beliefs_heard_in_one_batch_no_longer_continue_each_other() -> None:
-    """The group clicks again while the belief started in its silence still clicks: one batch hears both, so they
-    are two groups, and the new one no longer explains the first one's next silence."""
+def test_a_belief_started_before_a_group_clicks_again_does_not_explain_its_next_silence() -> None:
+    """The explanation holds for the silence the new belief started in: once the group clicks again, a belief started
+    earlier is no longer its clicks gone elsewhere."""
     est, _ = run(followed, silent=(271.0, 2000.0), t_end=300.0, other=(astern, 272.0))
     a = est.beliefs[0]
     (other,) = [b for b in est.beliefs if b.key != a.key]
-    assert a.key in other.continues
-    est, _ = run(followed, silent=(271.0, 400.0), t_end=450.0, other=(astern, 272.0))
-    a = est.beliefs[0]
-    (other,) = [b for b in est.beliefs if b.key != a.key]
-    assert a.state.status == other.state.status == "vocal"
-    assert a.key not in other.continues
+    assert est._silence_explained(a)
+    a.state.last_match_t = other.created_t + 10.0  # it clicked again after the other started
+    assert not est._silence_explained(a)
 
 
 def _vhf_toward(est: Estimator, t: float, origin: tuple[float, float], target: tuple[float, float]) -> list:

@@ -64,7 +64,7 @@ class Belief:
     """Key of the belief that took the latest of those clusters (the group this one would duplicate)."""
     continues: frozenset[int] = frozenset()
     """Keys of the beliefs silent (not judged surfaced), or vocal but unheard in its first batch, when this one started:
-    it may be their clicks. A key leaves once a batch hears both beliefs (two groups at once)."""
+    it may be their clicks."""
     vhf_odds: tuple[int, float] | None = None
     """(serial of a tag's VHF track, log odds that the whale is where that track says rather than here)."""
 
@@ -165,7 +165,6 @@ class Estimator:
         out: Emitted = []
         matched, gated, feasible = self._associate(clusters)
         self._mark_shadowed(matched, feasible, t)
-        self._heard_apart(matched)
         self.clusters = []
         for ci, c in enumerate(clusters):
             bi = matched.get(ci)
@@ -205,14 +204,6 @@ class Estimator:
             if b.shadowed_since is None:
                 b.shadowed_since = t
             b.shadowed_by = self.beliefs[rivals[-1]].key
-
-    def _heard_apart(self, matched: dict[int, int]) -> None:
-        """Beliefs matched in the same batch are groups of their own: neither continues the other any more."""
-        heard = [self.beliefs[j] for j in set(matched.values())]
-        keys = {b.key for b in heard}
-        for b in heard:
-            if b.continues & keys:
-                b.continues = b.continues - keys
 
     def _carry_dive_starts(self, matched: dict[int, int], feasible: np.ndarray) -> None:
         """A diving belief left unmatched while a cluster inside its gate went to another belief is the same group
@@ -408,16 +399,16 @@ class Estimator:
         return min([t, *starts])
 
     def _silence_explained(self, b: Belief) -> bool:
-        """A silent belief is not judged surfaced while a belief that may carry its clicks clicks: one started during
-        its silence, or in the first batch that missed it (`Belief.continues`). Those clicks are most likely its own,
-        gone to a new belief after it lost them (a wrong range after a turn puts them outside its gate). In 5 deg
-        simulations counting the beliefs started once it was labelled silent halved the false surfacings (about 25 per
-        1.8 h dive cycle of one whale); a duplicate most often starts in the minute before that label, and counts too.
-        The belief stays silent, so a group that really surfaced while another started is still a target, with the
-        dive model's prior odds of being at the surface (`p_surface`); it keeps its dive clock (a pause, not a new
-        dive, if it clicks again). If it clicks again, the two stay linked until a batch hears both (`_heard_apart`):
-        clicks that alternate between two beliefs are one group tracked twice."""
-        return any(o.state.status == "vocal" and b.key in o.continues for o in self.beliefs)
+        """A silent belief is not judged surfaced while a belief that started after its last click clicks: those are
+        most likely its own clicks, gone to a new belief after it lost them (a wrong range after a turn puts them
+        outside its gate). In 5 deg simulations counting the beliefs started once it was labelled silent halved the
+        false surfacings (about 25 per 1.8 h dive cycle of one whale); a duplicate most often starts in the minute
+        before that label, in the first batch that missed it, and counts too. The belief stays silent, so a group that
+        really surfaced while another started is still a target, with the dive model's prior odds of being at the
+        surface (`p_surface`); it keeps its dive clock (a pause, not a new dive, if it clicks again). Once it clicks
+        again, a belief started before that click no longer explains a later silence."""
+        last = b.state.last_match_t
+        return any(o.state.status == "vocal" and b.key in o.continues and o.created_t > last for o in self.beliefs)
 
     def p_surface(self, b: Belief, t: float) -> float:
         """Probability (0..1) that belief b's group is at the surface at t: 0 while it clicks, 1 once surfaced; for a
