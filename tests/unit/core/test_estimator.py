@@ -362,10 +362,6 @@ def astern(t: float) -> np.ndarray:
     return boat_path(t) + np.array([-300.0, -300.0])
 
 
-def _groups_besides(est: Estimator, key: int) -> list[int]:
-    return [b.key for b in est.beliefs if b.key != key]
-
-
 def test_clicks_that_start_a_belief_in_the_first_batch_a_group_misses_explain_its_silence() -> None:
     """A duplicate most often starts in the first batch its group's clicks miss its gate, a minute before the group
     is labelled silent: it explains that silence too (no false surfacing while it clicks)."""

@@ -399,11 +399,12 @@ class Estimator:
         return min([t, *starts])
 
     def _silence_explained(self, b: Belief) -> bool:
-        """A silent belief is not judged surfaced while a belief that started after its last click clicks: those are
-        most likely its own clicks, gone to a new belief after it lost them (a wrong range after a turn puts them
-        outside its gate). In 5 deg simulations counting the beliefs started once it was labelled silent halved the
-        false surfacings (about 25 per 1.8 h dive cycle of one whale); a duplicate most often starts in the minute
-        before that label, in the first batch that missed it, and counts too. The belief stays silent, so a group that
+        """A silent belief is not judged surfaced while a belief that may carry its clicks clicks: one started after its
+        last click, during its silence or in the first batch that missed it (`Belief.continues`). Those are most
+        likely its own clicks, gone to a new belief after it lost them (a wrong range after a turn puts them outside
+        its gate). In 5 deg simulations counting the beliefs started once it was labelled silent halved the false
+        surfacings (about 25 per 1.8 h dive cycle of one whale); a duplicate most often starts in the minute before
+        that label, in the first batch that missed it, and counts too (docs/estimator.md section 4). The belief stays silent, so a group that
         really surfaced while another started is still a target, with the dive model's prior odds of being at the
         surface (`p_surface`); it keeps its dive clock (a pause, not a new dive, if it clicks again). Once it clicks
         again, a belief started before that click no longer explains a later silence."""
