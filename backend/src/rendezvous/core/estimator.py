@@ -404,10 +404,10 @@ class Estimator:
         likely its own clicks, gone to a new belief after it lost them (a wrong range after a turn puts them outside
         its gate). In 5 deg simulations counting the beliefs started once it was labelled silent halved the false
         surfacings (about 25 per 1.8 h dive cycle of one whale); a duplicate most often starts in the minute before
-        that label, in the first batch that missed it, and counts too (docs/estimator.md section 4). The belief stays silent, so a group that
-        really surfaced while another started is still a target, with the dive model's prior odds of being at the
-        surface (`p_surface`); it keeps its dive clock (a pause, not a new dive, if it clicks again). Once it clicks
-        again, a belief started before that click no longer explains a later silence."""
+        that label, in the first batch that missed it, and counts too (docs/estimator.md section 4). The belief stays
+        silent, so a group that really surfaced while another started is still a target, with the dive model's prior
+        odds of being at the surface (`p_surface`); it keeps its dive clock (a pause, not a new dive, if it clicks
+        again). Once it clicks again, a belief started before that click no longer explains a later silence."""
         last = b.state.last_match_t
         return any(o.state.status == "vocal" and b.key in o.continues and o.created_t > last for o in self.beliefs)
 
