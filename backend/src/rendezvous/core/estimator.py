@@ -166,12 +166,13 @@ class Estimator:
         matched, gated, feasible = self._associate(clusters)
         self._mark_shadowed(matched, feasible, t)
         self.clusters = []
+        heard = set(matched.values())
         for ci, c in enumerate(clusters):
             bi = matched.get(ci)
             if bi is not None:
                 out += self._update(self.beliefs[bi], c)
             elif c.n >= self.p.min_cluster_detections and ci not in gated and self._start_ok(c):
-                out += self._new_belief(c, set(matched.values()))
+                out += self._new_belief(c, heard)
             self.clusters.append(self._cluster_view(c, self.beliefs[bi] if bi is not None else None))
         self._carry_dive_starts(matched, feasible)
         out += self.on_clock(t)
