@@ -52,6 +52,14 @@ def test_prediction_follows_the_boat_and_keeps_station() -> None:
     assert 110.0 < float(np.median(r)) < 200.0
 
 
+def test_a_subnormal_interval_moves_the_cloud_to_its_time() -> None:
+    """An interval so small that dividing it by the step gives 0 steps (5e-324 s, found by the VHF track property
+    test) still takes one step: no division by zero, and the cloud reaches t with finite particles."""
+    c = _cloud()
+    bf.predict(c, 5e-324, ARRAY, ARRAY, np.zeros(2), NORTH, _motion(), np.random.default_rng(3))
+    assert c.t == 5e-324 and np.isfinite(c.pos).all() and np.isfinite(c.vel).all()
+
+
 def test_speed_is_capped() -> None:
     rng = np.random.default_rng(2)
     c = _cloud()

@@ -132,7 +132,7 @@ def predict(
     total = t - cloud.t
     if total <= 0.0:
         return
-    steps = int(np.ceil(total / m.max_step))
+    steps = max(1, int(np.ceil(total / m.max_step)))  # a subnormal interval divides to 0 steps
     dt = total / steps
     a = np.exp(-dt / m.rel_tau)
     q = m.rel_sd * np.sqrt(1.0 - a * a)
