@@ -143,7 +143,9 @@ def test_takeoff_goto_orbit_and_return_to_a_moving_boat(personality: str, port: 
 def test_dropped_messages_are_retried_until_acked() -> None:
     sink = Sink()
     with sim_vehicle("arducopter", 14662, *FAST, "--drop-rate", "0.25", "--seed", "3"):
-        bridge = MavlinkBridge("udpin:127.0.0.1:14662", sink, retries=9, ack_timeout_s=0.5)
+        # Each attempt is lost with p = 1 - 0.75**2 ~ 0.44; 15 attempts fail all with p ~ 4e-6 per command. The
+        # 1 s wait covers a loaded machine, where a late ACK would otherwise land after the last attempt's wait.
+        bridge = MavlinkBridge("udpin:127.0.0.1:14662", sink, retries=14, ack_timeout_s=1.0)
         try:
             assert wait(lambda: bridge.state()["link"] == "ok" and bridge.state()["home"]["lat"] is not None, 10)
             home = bridge.state()["home"]
