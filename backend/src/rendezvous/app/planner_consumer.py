@@ -154,7 +154,7 @@ class PlannerConsumer:
         if self.loitered_s >= self.params.loiter_s:
             if not self.current_search:  # a searched point needs no mark: its particles are rejected as swept
                 self.visited.append(self.current)
-            self.current, self.loitered_s = None, 0.0
+            self.current, self.loitered_s, self.current_search = None, 0.0, False
 
     # ------------------------------------------------------------------ decisions
 
