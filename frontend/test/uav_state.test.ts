@@ -182,18 +182,6 @@ describe("proposals", () => {
     assert.equal(secondsLeft(v, null), null);
     assert.equal(proposalView({ kind: "x" }), null);
   });
-
-  it("a search point (the planner's, not a belief candidate) is labelled by its group", () => {
-    const v = proposalView(proposal("p2", T0, { kind: "target", action: "goto", candidate: null,
-      reason: "goto g1 search 1: E[T]=40 s", alternatives: [
-        { action: "return", expected_time_to_rendezvous_s: 90, p_rendezvous: 0.9, chosen: false },
-        { action: "goto", group_id: "g1", candidate: 0, expected_time_to_rendezvous_s: 70, p_rendezvous: 1, chosen: false },
-        { action: "goto", group_id: "g1", candidate: null, expected_time_to_rendezvous_s: 40, p_rendezvous: 1,
-          chosen: true }] }));
-    assert.ok(v);
-    assert.equal(v.label, "g1 search");
-    assert.deepEqual(v.alternatives.map((a) => a.label), ["", "g1#0", "g1 search"]);
-  });
 });
 
 describe("server clock rate", () => {

@@ -1,9 +1,9 @@
 """Property: the planner never proposes a flight whose round trip exceeds the battery minus the reserve.
 
 Over random states (UAV grounded or airborne anywhere, any battery level, a moving boat, one or two groups with
-one or two candidates, any dive phase, a sweep that may leave search points), every takeoff or go-to the planner
-picks must fit: the check point's own mission estimate (core.safety, pure pursuit of the moving boat) to the target
-and back, plus the reserve, is within the remaining flight time.
+one or two candidates, any dive phase, a sweep around a candidate), every takeoff or go-to the planner picks must
+fit: the check point's own mission estimate (core.safety, pure pursuit of the moving boat) to the target and back,
+plus the reserve, is within the remaining flight time.
 """
 
 from __future__ import annotations
@@ -46,7 +46,7 @@ def states(draw: st.DrawFn) -> tuple[PlanningState, PlannerParams]:
         if airborne
         else UavState(boat.east, boat.north, False, remaining, 0.0, 0.0)
     )
-    # a sweep around the first candidate during its surfacing gives the planner search points (core/planning_search)
+    # a sweep around the first candidate: negative information (planning_belief) moves the choice elsewhere
     c0 = groups[0].candidates[0]
     swept = tuple(
         (

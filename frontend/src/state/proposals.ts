@@ -34,11 +34,10 @@ function s(v: unknown, fallback = ""): string {
   return typeof v === "string" ? v : fallback;
 }
 
-/** "g1#1" for a belief candidate; "g1 search" for one of the planner's search points (a group, no candidate). */
 function targetLabel(group: unknown, cand: unknown): string {
   if (typeof group !== "string") return "";
   const c = num(cand);
-  return c === null ? `${group} search` : `${group}#${c}`;
+  return c === null ? group : `${group}#${c}`;
 }
 
 export function proposalId(p: Record<string, unknown>): string | null {

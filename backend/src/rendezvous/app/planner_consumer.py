@@ -76,7 +76,6 @@ class PlannerConsumer:
         self.last_decision: PlanDecision | None = None
         self.swept: deque[tuple[float, float, float]] = deque()
         self.current: tuple[str, float, float] | None = None  # (group id, east, north) of the target
-        self.current_search = False  # the target is one of the planner's search points, not a belief candidate
         self.loitered_s = 0.0
         self.visited: list[tuple[str, float, float]] = []
         self.returning = False
@@ -131,7 +130,6 @@ class PlannerConsumer:
         if u.airborne and not airborne:
             u.landed_t = t
             self.returning, self.current, self.loitered_s, self.visited = False, None, 0.0, []
-            self.current_search = False
         u.airborne = airborne
         if p.get("remaining_flight_s") is not None:
             u.remaining_s = float(p["remaining_flight_s"])
@@ -152,9 +150,8 @@ class PlannerConsumer:
         if math.hypot(self.uav.east - ce, self.uav.north - cn) <= self.params.orbit_radius_m + NEAR_LOITER_M:
             self.loitered_s += dt
         if self.loitered_s >= self.params.loiter_s:
-            if not self.current_search:  # a searched point needs no mark: its particles are rejected as swept
-                self.visited.append(self.current)
-            self.current, self.loitered_s, self.current_search = None, 0.0, False
+            self.visited.append(self.current)
+            self.current, self.loitered_s = None, 0.0
 
     # ------------------------------------------------------------------ decisions
 
@@ -206,7 +203,7 @@ class PlannerConsumer:
             ready_in = max(self.params.swap_s - since, 1.0)
         pos = (u.east, u.north) if u.airborne else (self.boat[1], self.boat[2])
         visited = frozenset(k for k in (self._key_near(groups, v) for v in self.visited) if k is not None)
-        current = None if self.current_search else self._key_near(groups, self.current)
+        current = self._key_near(groups, self.current)
         return PlanningState(
             t=t,
             groups=groups,
@@ -215,9 +212,8 @@ class PlannerConsumer:
             battery_s=self.params.flight_time_s,
             visited=visited,
             current=current,
-            loitered_s=self.loitered_s if self.current is not None else 0.0,
+            loitered_s=self.loitered_s if current is not None else 0.0,
             swept=tuple(self.swept),
-            current_at=self.current if self.current_search else None,
         )
 
     def _signature(self) -> tuple[tuple[str, str], ...] | None:
@@ -259,10 +255,9 @@ class PlannerConsumer:
         if kind == "return":
             self.returning = True
         elif d.target is not None and d.east is not None and d.north is not None:
-            if not self._same_target(st, d):
+            if self.current is None or self._key_near(st.groups, self.current) != d.target:
                 self.loitered_s = 0.0
             self.current = (d.target[0], d.east, d.north)
-            self.current_search = _is_search(st.groups, d.target)
         return [Emission("proposal", t, prop.model_dump(mode="json"))]
 
     def _wanted_kind(self, st: PlanningState, d: PlanDecision) -> DecisionKind | None:
@@ -274,23 +269,13 @@ class PlannerConsumer:
                     return None
             return "takeoff"
         if d.action == "goto" and st.uav.airborne and d.east is not None and d.north is not None:
-            if self.current is None or not self._same_target(st, d):
+            if self.current is None or self._key_near(st.groups, self.current) != d.target:
                 return "target"
             moved = math.hypot(self.current[1] - d.east, self.current[2] - d.north)
             return "target" if moved > TARGET_MOVED_M else None
         if d.action == "return" and st.uav.airborne:
             return "return" if not (self.returning and (live or self.vehicle_returning)) else None
         return None
-
-    def _same_target(self, st: PlanningState, d: PlanDecision) -> bool:
-        """Whether d's target is the one already flown to: a belief candidate by key, a search point (drawn anew
-        each decision) by group and position."""
-        if self.current is None or d.target is None or d.east is None or d.north is None:
-            return False
-        if _is_search(st.groups, d.target):
-            moved = math.hypot(self.current[1] - d.east, self.current[2] - d.north)
-            return self.current_search and self.current[0] == d.target[0] and moved <= TARGET_MOVED_M
-        return not self.current_search and self._key_near(st.groups, self.current) == d.target
 
     def limits(self) -> safety.Limits:
         """The check point's limits as this planner assumes them (same reserve, speeds and altitudes)."""
@@ -358,7 +343,7 @@ class PlannerConsumer:
                 ProposalAlternative(
                     action=a.action,
                     group_id=a.target[0] if a.target else None,
-                    candidate=a.target[1] if a.target and not _is_search(st.groups, a.target) else None,
+                    candidate=a.target[1] if a.target else None,
                     lat=alat,
                     lon=alon,
                     expected_time_to_rendezvous_s=a.expected_s,
@@ -377,7 +362,7 @@ class PlannerConsumer:
             target_lat=lat,
             target_lon=lon,
             group_id=d.target[0] if d.target and kind != "return" else None,
-            candidate=d.target[1] if d.target and kind != "return" and not _is_search(st.groups, d.target) else None,
+            candidate=d.target[1] if d.target and kind != "return" else None,
             reason=d.reason[:500] or kind,
             expected_time_to_rendezvous_s=chosen_alt.expected_time_to_rendezvous_s if chosen_alt else 0.0,
             alternatives=alts,
@@ -397,10 +382,3 @@ class PlannerConsumer:
             "last_proposal": None if self.last is None else self.last.model_dump(mode="json"),
             "returning": self.returning,
         }
-
-
-def _is_search(groups: tuple[Group, ...], key: TargetKey) -> bool:
-    """Whether key names one of the planner's search points: an index past the belief's candidates (groups are the
-    snapshot's, without search points)."""
-    g = next((x for x in groups if x.id == key[0]), None)
-    return g is None or key[1] >= len(g.candidates)

@@ -27,7 +27,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from rendezvous.core import dive_model
-from rendezvous.core.planning_belief import PlanningBelief, informs, sample_belief
+from rendezvous.core.planning_belief import PlanningBelief, sample_belief
 from rendezvous.core.planning_paths import (
     Contacts,
     PathBuilder,
@@ -38,7 +38,6 @@ from rendezvous.core.planning_paths import (
     first_contact,
     return_s,
 )
-from rendezvous.core.planning_search import with_search_points
 from rendezvous.core.planning_types import BoatState, Group, PlannerParams, PlanningState, TargetKey
 
 FloatArray = NDArray[np.float64]
@@ -301,11 +300,7 @@ def decide(
     if not u.airborne and _nothing_soon(groups, state, params, dive):
         why = "wait: no surfacing likely within one battery"
         return PlanDecision(state.t, "wait", None, None, None, None, why, ())
-    belief = sample_belief(groups, params, rng, dive, swept=swept)
-    informed = tuple(informs(swept, g) for g in groups)
-    groups = with_search_points(groups, belief, informed, params, rng, keep=state.current_at)
-    state = _resolve_current(state, groups, params)
-    ro = _Rollout(state, groups, belief, params)
+    ro = _Rollout(state, groups, sample_belief(groups, params, rng, dive, swept=swept), params)
     alts: list[Alternative] = []
     if u.airborne:
         seg, landed = ro.fly(None, takeoff=False)
@@ -322,31 +317,7 @@ def decide(
         seg, landed = ro.fly(key, takeoff=not u.airborne)
         mean, share = ro.cost(seg, landed + params.swap_s, takeoff=not u.airborne)
         alts.append(Alternative("goto" if u.airborne else "takeoff", key, pos[0], pos[1], mean, share, trip))
-    return _choose(state, params, alts, groups)
-
-
-def _resolve_current(state: PlanningState, groups: tuple[Group, ...], p: PlannerParams) -> PlanningState:
-    """state with `current` set to the search point within `search_sep_m` of `current_at` (nearest), if any."""
-    if state.current is not None or state.current_at is None:
-        return state
-    gid, e0, n0 = state.current_at
-    best: tuple[float, TargetKey] | None = None
-    for g in groups:
-        if g.id != gid:
-            continue
-        for i in range(len(g.candidates) - g.n_search, len(g.candidates)):
-            d = math.hypot(g.candidates[i].east - e0, g.candidates[i].north - n0)
-            if d <= p.search_sep_m and (best is None or d < best[0]):
-                best = (d, (gid, i))
-    return state if best is None else replace(state, current=best[1])
-
-
-def target_label(key: TargetKey, groups: tuple[Group, ...]) -> str:
-    """'g4#1' for a belief candidate, 'g4 search 2' for the group's second search point."""
-    gid, i = key
-    g = next((x for x in groups if x.id == gid), None)
-    first_search = len(g.candidates) - g.n_search if g is not None else i + 1
-    return f"{gid} search {i - first_search + 1}" if i >= first_search else f"{gid}#{i}"
+    return _choose(state, params, alts)
 
 
 def _nothing_soon(
@@ -366,9 +337,7 @@ def _nothing_soon(
     return all(p_soon(g) < 0.02 for g in groups)
 
 
-def _choose(
-    state: PlanningState, params: PlannerParams, alts: list[Alternative], groups: tuple[Group, ...] = ()
-) -> PlanDecision:
+def _choose(state: PlanningState, params: PlannerParams, alts: list[Alternative]) -> PlanDecision:
     base = alts[0]  # return (airborne) or wait (grounded)
     flights = alts[1:]
     home_s = return_s((state.uav.east, state.uav.north), 0.0, state.boat, params)
@@ -389,7 +358,7 @@ def _choose(
     else:
         fly = best.expected_s < base.expected_s - params.takeoff_gain_s
     if fly:
-        why = (f"{best.action} {target_label(best.target, groups)}" if best.target else best.action) + (
+        why = (f"{best.action} {best.target[0]}#{best.target[1]}" if best.target else best.action) + (
             f": E[T]={best.expected_s:.0f} s, met {best.p_success:.0%} vs {base.action} {base.expected_s:.0f} s"
         )
         return _decision(state, best, alts, why)

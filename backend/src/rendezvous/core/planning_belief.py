@@ -110,11 +110,6 @@ def _at_surface(g: Group, n: int, rng: np.random.Generator) -> NDArray[np.bool_]
     return rng.random(n) < g.p_surface
 
 
-def informs(swept: FloatArray | None, g: Group) -> bool:
-    """Whether swept UAV positions constrain group g's particles (negative information applies to it)."""
-    return _relevant(swept, g) is not None
-
-
 def _relevant(swept: FloatArray | None, g: Group) -> FloatArray | None:
     """The swept points that can inform group g (it is at the surface, points after its surfacing began)."""
     if swept is None or swept.size == 0 or g.phase != "surface":

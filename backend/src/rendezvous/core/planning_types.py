@@ -72,16 +72,6 @@ class PlannerParams:
         le=1.0,
     )
     proposal_ttl_s: float = _f(30.0, "s", "proposals expire this long after they are made", gt=0.0, le=3600.0)
-    search_points: int = _i(
-        3, "", "k-means centres of a swept surfaced group's surviving particles offered as targets", ge=0, le=10
-    )
-    search_sep_m: float = _f(150.0, "m", "a search point nearer a candidate or another search point is dropped", ge=0.0)
-    search_min_share: float = _f(
-        0.1, "", "a search point must hold this share of the group's surviving surfaced particles", ge=0.0, le=1.0
-    )
-    search_keep_share: float = _f(
-        0.02, "", "the search point flown to is kept while this share of them is within search_sep_m", ge=0.0, le=1.0
-    )
 
 
 @dataclass(frozen=True, slots=True)
@@ -99,8 +89,7 @@ class Group:
     """A whale group: dive phase, seconds spent in it so far, candidates.
 
     A group in the surface phase is there with probability `p_surface` (the estimator's odds for a silence: the end
-    of the dive, or a pause in it); otherwise it is still diving, `dive_elapsed_s` into its dive. The last
-    `n_search` candidates are the planner's search points (core/planning_search.py), not the estimator's.
+    of the dive, or a pause in it); otherwise it is still diving, `dive_elapsed_s` into its dive.
     """
 
     id: str
@@ -109,7 +98,6 @@ class Group:
     candidates: tuple[Candidate, ...]
     p_surface: float = 1.0
     dive_elapsed_s: float = 0.0
-    n_search: int = 0
 
 
 @dataclass(frozen=True, slots=True)
@@ -146,8 +134,6 @@ class PlanningState:
     flight. `current`: the candidate the UAV is flying to or orbiting; `loitered_s`: how long it has orbited it.
     `swept`: recent airborne UAV positions (t s absolute, east m, north m) where no whale was seen: particles of a
     surfaced group that would have been within the seen radius of one of them after its surfacing are dropped.
-    `current_at`: (group id, east m, north m) of the current target when it is a search point (search points are
-    drawn anew each decision, so one within `search_sep_m` of it is taken to be the same target).
     """
 
     t: float
@@ -159,4 +145,3 @@ class PlanningState:
     current: TargetKey | None = None
     loitered_s: float = 0.0
     swept: tuple[tuple[float, float, float], ...] = ()
-    current_at: tuple[str, float, float] | None = None
