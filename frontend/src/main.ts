@@ -102,7 +102,7 @@ class App {
         this.replay = new ReplayView(this.replayRoot, { token: this.token, encounter: want.encounter, t: want.t,
           liveEncounter: () => this.session?.store.get().health?.encounter ?? this.session?.store.get().encounter?.name
             ?? null,
-          onLive: () => { location.hash = ""; },
+          onLive: () => this.toLive(),
           onAuthLost: (m) => this.logout(m) });
         this.replay.start();
       }
@@ -126,7 +126,7 @@ class App {
     // over the maps' bottom-left corner, where the live console keeps STOP/RETURN
     const host = this.replayRoot.querySelector(".replay-maps") ?? this.replayRoot;
     if (this.liveStrip.parentElement !== host) host.append(this.liveStrip);
-    this.livePending.onclick = () => { location.hash = ""; };
+    this.livePending.onclick = () => this.toLive();
     const show = () => {
       const n = session.store.get().proposals.length;
       this.livePending.hidden = n === 0;
@@ -144,6 +144,14 @@ class App {
     const session = this.session;
     if (session !== null && this.parts !== null) this.parts.stage.append(...session.uav.alwaysOnScreen());
     this.liveStrip.replaceChildren();
+  }
+
+  /** Back to the live console. The replay is stopped first: a render it still had queued would write its
+   * `#replay?..` URL back (history.replaceState) before the hashchange is handled, and the view would stay. */
+  private toLive(): void {
+    this.closeReplay();
+    location.hash = "";
+    this.route();
   }
 
   private closeReplay(): void {
