@@ -20,6 +20,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+from bench_simulate import DAYS, DSWP  # the shared whale-days, and RENDEZVOUS_SHARED_DATA if set
 from common import write_result
 from rendezvous.app.pipeline_types import Consumer, Emission, StoredEvent
 from rendezvous.core.geo import LocalFrame
@@ -28,9 +29,6 @@ from rendezvous.sim.study_config import StudyConfig
 from rendezvous.sim.study_uav import uav_factory
 from rendezvous.sim.whale import WhaleTruth
 
-REPO = Path(__file__).resolve().parents[1]
-DSWP = REPO.parent / "shared" / "data" / "traces" / "dswp"
-DAYS = ["2005-3-10_5733", "2008-3-26_5723", "2008-4-27_5698", "2008-5-2_5561", "2008-5-5_5560"]
 BINS_S = ((0.0, 120.0), (120.0, 300.0), (300.0, 600.0), (600.0, math.inf))
 EVERY_S = 10.0
 
