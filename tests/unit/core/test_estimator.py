@@ -570,3 +570,45 @@ def test_a_cluster_inside_a_clicking_beliefs_gate_starts_nothing_even_when_it_ex
     assert len(est.beliefs) == 1
     _batch_at(est, 305.0, [EstimatorParams().gate_deg])
     assert len(est.beliefs) == 1
+
+
+def _advise_at(when: float, out: list[dict]) -> Callable[[Estimator, float], None]:
+    """An `extra` hook: ask for maneuver advice at `when` (s) and keep it."""
+
+    def hook(est: Estimator, t: float) -> None:
+        if t == when:
+            out.append(est.advice_due(t) or {})
+
+    return hook
+
+
+def test_a_belief_does_not_follow_the_boat_through_an_advised_turn() -> None:
+    """The crew turns east onto the advised heading at 600 s; the whale, silent from then on, keeps swimming north.
+    Through the turn the boat goes where the maneuver takes it, so the belief keeps the group's own velocity (the
+    boat's before the turn); without the advice the same turn is taken to be the crew following the group."""
+
+    def whale(t: float) -> np.ndarray:
+        return followed(t) if t <= 600.0 else followed(600.0) + np.array([0.0, 2.5 * (t - 600.0)])
+
+    advice: list[dict] = []
+    est, _ = run(whale, t_end=700.0, silent=(600.0, 700.0), extra=_advise_at(590.0, advice))
+    assert advice[0]["action"] == "turn" and advice[0]["heading_deg"] == pytest.approx(90.0, abs=1.0)
+    assert advice[0]["hold_s"] == EstimatorParams().maneuver_hold_s
+    (m,) = est.maneuvers
+    assert 600.0 <= m.start <= 610.0 and m.end == m.start + EstimatorParams().maneuver_hold_s
+    assert m.v[1] == pytest.approx(2.5, abs=0.3) and abs(m.v[0]) < 0.3  # the boat's (and the group's) course north
+    plain, _ = run(whale, t_end=700.0, silent=(600.0, 700.0))
+    assert plain.maneuvers == []
+    assert best_error(est, 700.0, whale) < 100.0 < 250.0 < best_error(plain, 700.0, whale)
+
+
+def test_a_turn_the_crew_does_not_make_is_no_maneuver() -> None:
+    """Advice to turn west (270) while the boat turns east: no maneuver; the advice lapses at the next interval."""
+    advice: list[dict] = []
+    est, _ = run(followed, t_end=590.0, extra=_advise_at(590.0, advice))
+    assert advice[0]["action"] == "turn"
+    est._turn_advised = (590.0, 270.0)  # as if the heavier candidate lay west
+    for k in range(591, 1000):
+        b = boat_path(float(k))
+        est.on_boat_fix(float(k), *map(float, FRAME.to_lonlat(b[0], b[1])))
+    assert est.maneuvers == [] and est._turn_advised is None

@@ -173,6 +173,17 @@ def test_boat_speed_and_turn_limits_and_advice() -> None:
     assert headings[-1] == pytest.approx(90.0)
     b.decide(100.0, {"action": "turn", "heading_deg": 270.0})  # within 5 min of the last decision: ignored
     assert b.advice_heading == 90.0
+    assert b.advice_until == BoatConfig().advice_hold_s  # no hold in the advice: the crew's own
+
+
+def test_boat_holds_an_advised_turn_as_long_as_the_advice_says() -> None:
+    b = Boat(BoatConfig(), 0.0, 0.0, 0.0)
+    b.decide(10.0, {"action": "turn", "heading_deg": 90.0, "hold_s": 45.0})
+    assert (b.advice_heading, b.advice_until) == (90.0, 55.0)
+    for bad in (-5.0, float("nan"), "long"):  # unusable: the crew's own hold
+        c = Boat(BoatConfig(), 0.0, 0.0, 0.0)
+        c.decide(10.0, {"action": "turn", "heading_deg": 90.0, "hold_s": bad})
+        assert c.advice_until == 10.0 + BoatConfig().advice_hold_s
 
 
 # ---------------------------------------------------------------- proposals -> commands

@@ -11,6 +11,8 @@ the array's velocity. All times in seconds, positions ENU metres, headings compa
 
 from __future__ import annotations
 
+import math
+from bisect import bisect_right
 from collections import deque
 
 import numpy as np
@@ -99,6 +101,18 @@ class ArrayTrack:
         if self._bt:
             return np.full_like(t, self._be[-1]), np.full_like(t, self._bn[-1]), np.zeros_like(t)
         return np.zeros_like(t), np.zeros_like(t), np.zeros_like(t)
+
+    def course(self, t: float, span_s: float = 10.0) -> float | None:
+        """The boat's course over ground (compass deg) over about ``span_s`` seconds of fixes up to t; None without
+        two fixes that far apart, or when the boat moved less than a metre (its course is then undefined)."""
+        i = bisect_right(self._bt, t) - 1
+        if i < 1:
+            return None
+        j = max(bisect_right(self._bt, self._bt[i] - span_s) - 1, 0)
+        de, dn = self._be[i] - self._be[j], self._bn[i] - self._bn[j]
+        if j >= i or math.hypot(de, dn) < 1.0:
+            return None
+        return math.degrees(math.atan2(de, dn)) % 360.0
 
     def velocity(self, t: float, window_s: float = 60.0) -> FloatArray:
         """Array velocity (m/s, ENU) averaged over the ``window_s`` seconds before t."""

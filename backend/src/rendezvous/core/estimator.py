@@ -67,6 +67,18 @@ class Belief:
     it may be their clicks."""
     vhf_odds: tuple[int, float] | None = None
     """(serial of a tag's VHF track, log odds that the whale is where that track says rather than here)."""
+    maneuver_v: tuple[float, float] | None = None
+    """While a maneuver holds its cloud in the world frame: the boat velocity (m/s) added to its relative velocities."""
+
+
+@dataclass(frozen=True, slots=True)
+class Maneuver:
+    """An advised turn the crew was seen to make: from ``start`` to ``end`` (s) the boat does not follow a group.
+    ``v``: the boat's mean velocity (ENU m/s) over ``sighted_tau_s`` before, the followed group's own velocity."""
+
+    start: float
+    end: float
+    v: tuple[float, float]
 
 
 class Estimator:
@@ -89,6 +101,9 @@ class Estimator:
         self._vhf_tracks: dict[float | None, VhfTrack] = {}  # per tag: the whale its VHF bearings alone locate
         self._vhf_serial = 0
         self._next_advice_t: float | None = None
+        self._turn_advised: tuple[float, float] | None = None  # (t s, compass deg) of the last turn advice not yet seen
+        self._heading_t = -math.inf  # time (s) of the last array heading _watch_turn saw
+        self.maneuvers: list[Maneuver] = []  # the advised turns the crew was seen to make (the last 10 min)
 
     # ------------------------------------------------------------------ frame and geometry
     def _enu(self, lon: float, lat: float) -> np.ndarray:
@@ -125,15 +140,29 @@ class Estimator:
         return bf.Motion(sd, m.rel_tau, m.max_speed, m.range_median, m.keep_tau, m.max_step, m.follow)
 
     def _predict(self, b: Belief, t: float) -> None:
+        """Move the belief to t (s). While the crew makes an advised turn the boat goes where the maneuver takes it,
+        not after the group: a followed belief then moves in the world frame (`sighted_motion`, its relative
+        velocities plus the boat's velocity before the turn), and back relative to the boat after."""
         if t <= b.cloud.t:
             return
-        times = np.array([b.cloud.t, t])
+        if b.motion.follow != 0.0:
+            for edge in sorted({x for w in self.maneuvers for x in (w.start, w.end) if b.cloud.t < x < t}):
+                self._predict_span(b, edge)
+        self._predict_span(b, t)
+
+    def _predict_span(self, b: Belief, t: float) -> None:
+        t0 = b.cloud.t
+        now = next((w for w in self.maneuvers if w.start <= t0 < w.end), None) if b.motion.follow != 0.0 else None
+        want = None if now is None else now.v
+        if b.maneuver_v != want:
+            b.cloud.vel += np.subtract(want or (0.0, 0.0), b.maneuver_v or (0.0, 0.0))
+            b.maneuver_v = want
+        times = np.array([t0, t])
         e, n, h = self.track.pose(times)
         fe, fn = self.track.followed(times)
         disp = np.array([fe[1] - fe[0], fn[1] - fn[0]])
-        bf.predict(
-            b.cloud, t, np.array([e[0], n[0]]), np.array([e[1], n[1]]), disp, float(h[1]), self._motion_now(b), self.rng
-        )
+        motion = self._motion_now(b) if now is None else sighted_motion(self.p)
+        bf.predict(b.cloud, t, np.array([e[0], n[0]]), np.array([e[1], n[1]]), disp, float(h[1]), motion, self.rng)
         lapse_elsewhere(b.cloud, t, self.rng)
 
     # ------------------------------------------------------------------ inputs
@@ -141,6 +170,9 @@ class Estimator:
         """A boat GPS fix (trace or UTC seconds, WGS84 degrees)."""
         e, n = self._enu(lon, lat)
         self.track.add_boat(t, e, n)
+        # the heading only matters after a turn advice; every 10 s is enough (a 90 deg turn takes about a minute)
+        if self._turn_advised is not None and t >= self._heading_t + 10.0:
+            self._watch_turn(t, self.track.course(t))
 
     def on_batch(
         self,
@@ -161,6 +193,8 @@ class Estimator:
             self.p.gmm_max_iter,
             max(self.p.bearing_sys_deg, self.p.std_floor_deg),
         )
+        course = self.track.course(t)
+        self._watch_turn(t, heading if course is None else course)
         self.headings = [h for h in self.headings if h[0] >= t - 600.0] + [(t, self._pose(t)[1])]
         out: Emitted = []
         matched, gated, feasible = self._associate(clusters)
@@ -745,7 +779,32 @@ class Estimator:
             k = bf.candidates(b.cloud)
             bimodal = len(k) > 1 and k[1].weight >= 0.1
             views.append(BeliefView(b.id, k[0].east, k[0].north, bimodal, b.amplitude_db, b.state.status == "vocal"))
-        return advise(t, boat, heading, views, self.p.turn_deg, self.p.low_amplitude_db)
+        advice = advise(t, boat, heading, views, self.p.turn_deg, self.p.low_amplitude_db)
+        if advice["action"] == "turn":
+            advice["hold_s"] = self.p.maneuver_hold_s
+            self._turn_advised = (t, float(advice["heading_deg"]))
+        return advice
+
+    def _watch_turn(self, t: float, heading: float | None) -> None:
+        """Note an advised turn once the boat's course (compass deg at t s; the array heading without boat fixes)
+        comes within ``turn_detect_deg`` of the advised heading, before the next advice: the maneuver began at the
+        heading sample before and lasts the advised ``maneuver_hold_s``. Kept for 10 min after it ends."""
+        if heading is None:
+            return
+        before, self._heading_t = self._heading_t, max(self._heading_t, t)
+        self.maneuvers = [w for w in self.maneuvers if w.end >= t - 600.0]
+        if self._turn_advised is None or t < before:
+            return
+        ta, want = self._turn_advised
+        if t - ta > self.p.maneuver_interval_s:
+            self._turn_advised = None
+        elif abs((heading - want + 180.0) % 360.0 - 180.0) <= self.p.turn_detect_deg:
+            start = max(ta, before)
+            span = self.p.sighted_tau_s  # the group's own velocity is correlated over this long
+            fe, fn = self.track.followed(np.array([start - span, start]))
+            v = (float(fe[1] - fe[0]) / span, float(fn[1] - fn[0]) / span)
+            self.maneuvers.append(Maneuver(start, start + self.p.maneuver_hold_s, v))
+            self._turn_advised = None
 
 
 def _point(k: bf.Candidate) -> bf.Cloud:

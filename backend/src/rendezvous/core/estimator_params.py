@@ -165,6 +165,13 @@ class EstimatorParams:
     turn_detect_deg: float = _f(
         30.0, "deg", "array heading change that counts as a maneuver (mirror test)", gt=0.0, le=180.0
     )
+    maneuver_hold_s: float = _f(
+        120.0,
+        "s",
+        "how long the crew holds an advised turn (sent with the advice); meanwhile the boat does not follow a group",
+        gt=0.0,
+        le=1800.0,
+    )
     low_amplitude_db: float = _f(
         120.0, "dB", "nearest group quieter than this -> advise heading along its last bearing", ge=0.0, le=250.0
     )

@@ -83,7 +83,9 @@ class Boat:
         self.next_decision_t = t + self.cfg.decision_s
         h = advised_heading(advice)
         if h is not None:
-            self.advice_heading, self.advice_until = h, t + self.cfg.advice_hold_s
+            hold = advice.get("hold_s") if advice else None
+            hold_s = float(hold) if isinstance(hold, (int, float)) and 0.0 < hold < math.inf else self.cfg.advice_hold_s
+            self.advice_heading, self.advice_until = h, t + hold_s
             self.maneuvers += 1
 
     def step(
