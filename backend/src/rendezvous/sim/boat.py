@@ -7,8 +7,8 @@ every `db_per_mps` dB quieter than `near_db`, one m/s faster). Louder than `too_
 circles rather than drive onto the whale), which also swings the array axis. It never turns tighter than
 `min_turn_radius_m` (towing an array). While the group is silent (no
 recent level) the crew keeps station where it is, circling slowly (`hold_turn_dps`), and waits to hear it again.
-At each decision the crew obeys the latest maneuver advice (a sharp turn to the advised heading, held for
-`advice_hold_s`). While the UAV is coming back the crew slows down and heads for it.
+At each decision the crew obeys the latest maneuver advice (a sharp turn to the advised heading, held for the
+advice's `hold_s`, else `advice_hold_s`). While the UAV is coming back the crew slows down and heads for it.
 ENU metres, compass degrees, m/s, dB, seconds.
 """
 
