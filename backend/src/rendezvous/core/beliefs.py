@@ -60,6 +60,9 @@ class Cloud:
     """When that hypothesis ends (s)."""
     held_keep: bool = False
     """Whether its particles then stay, as ordinary ones (a hypothesis of two bearings or more), or are dropped."""
+    frame_v: tuple[float, float] | None = None
+    """While an advised turn holds a followed cloud in the world frame (core/estimator.py): the boat velocity (m/s)
+    added to its velocities, which are otherwise relative to the boat."""
 
     @property
     def n(self) -> int:

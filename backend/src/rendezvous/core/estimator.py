@@ -67,8 +67,6 @@ class Belief:
     it may be their clicks."""
     vhf_odds: tuple[int, float] | None = None
     """(serial of a tag's VHF track, log odds that the whale is where that track says rather than here)."""
-    maneuver_v: tuple[float, float] | None = None
-    """While a maneuver holds its cloud in the world frame: the boat velocity (m/s) added to its relative velocities."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -102,7 +100,7 @@ class Estimator:
         self._vhf_serial = 0
         self._next_advice_t: float | None = None
         self._turn_advised: tuple[float, float] | None = None  # (t s, compass deg) of the last turn advice not yet seen
-        self._heading_t = -math.inf  # time (s) of the last array heading _watch_turn saw
+        self._heading_t = -math.inf  # time (s) of the last heading sample _watch_turn saw
         self.maneuvers: list[Maneuver] = []  # the advised turns the crew was seen to make (the last 10 min)
 
     # ------------------------------------------------------------------ frame and geometry
@@ -154,9 +152,9 @@ class Estimator:
         t0 = b.cloud.t
         now = next((w for w in self.maneuvers if w.start <= t0 < w.end), None) if b.motion.follow != 0.0 else None
         want = None if now is None else now.v
-        if b.maneuver_v != want:
-            b.cloud.vel += np.subtract(want or (0.0, 0.0), b.maneuver_v or (0.0, 0.0))
-            b.maneuver_v = want
+        if b.cloud.frame_v != want:  # a replaced cloud starts relative to the boat (frame_v None)
+            b.cloud.vel += np.subtract(want or (0.0, 0.0), b.cloud.frame_v or (0.0, 0.0))
+            b.cloud.frame_v = want
         times = np.array([t0, t])
         e, n, h = self.track.pose(times)
         fe, fn = self.track.followed(times)
