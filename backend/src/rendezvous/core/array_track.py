@@ -18,6 +18,8 @@ from collections import deque
 import numpy as np
 from numpy.typing import NDArray
 
+from rendezvous.core.geo import bearing_deg
+
 FloatArray = NDArray[np.float64]
 WINDOW = 1200
 """Boat fixes used for interpolation: the latest 1200 (20 min at 1 Hz); detections and steps are recent."""
@@ -112,7 +114,7 @@ class ArrayTrack:
         de, dn = self._be[i] - self._be[j], self._bn[i] - self._bn[j]
         if j >= i or math.hypot(de, dn) < 1.0:
             return None
-        return math.degrees(math.atan2(de, dn)) % 360.0
+        return float(bearing_deg(de, dn))
 
     def velocity(self, t: float, window_s: float = 60.0) -> FloatArray:
         """Array velocity (m/s, ENU) averaged over the ``window_s`` seconds before t."""

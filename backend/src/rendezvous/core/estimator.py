@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from rendezvous.core import beliefs as bf
+from rendezvous.core.angles import angle_diff
 from rendezvous.core.array_track import ArrayTrack
 from rendezvous.core.estimator_params import EstimatorParams
 from rendezvous.core.geo import LocalFrame
@@ -796,7 +797,7 @@ class Estimator:
         ta, want = self._turn_advised
         if t - ta > self.p.maneuver_interval_s:
             self._turn_advised = None
-        elif abs((heading - want + 180.0) % 360.0 - 180.0) <= self.p.turn_detect_deg:
+        elif abs(float(angle_diff(heading, want))) <= self.p.turn_detect_deg:
             start = max(ta, before)
             span = self.p.sighted_tau_s  # the group's own velocity is correlated over this long
             fe, fn = self.track.followed(np.array([start - span, start]))
