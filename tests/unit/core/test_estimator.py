@@ -56,6 +56,12 @@ def run(
     est = Estimator(params or EstimatorParams(), np.random.default_rng(seed))
     rng = np.random.default_rng(100 + seed)
     events: list[tuple[str, dict]] = []
+    sources: list[tuple[Callable[[float], np.ndarray], Callable[[float], bool]]] = [
+        (whale, lambda td: not (silent and silent[0] <= td <= silent[1]))
+    ]
+    if other:
+        second, since = other
+        sources.append((second, lambda td: td >= since))
     for k in range(int(t_end) + 1):
         t = float(k)
         b = boat_path(t)
@@ -63,15 +69,11 @@ def run(
         est.on_boat_fix(t, float(lon), float(lat))
         if k % 10 == 0 and k > 0:
             dets = []
-            for td in np.arange(t - 8.0, t + 0.5, 2.0):
-                if silent and silent[0] <= td <= silent[1]:
-                    continue
-                axis = true_axis(whale, float(td)) + noise_deg * rng.standard_normal()
-                dets.append((float(td), float(np.clip(axis, 0, 180)), det_std, None))
-            for td in np.arange(t - 8.0, t + 0.5, 2.0):
-                if other and td >= other[1]:
-                    axis = true_axis(other[0], float(td)) + noise_deg * rng.standard_normal()
-                    dets.append((float(td), float(np.clip(axis, 0, 180)), det_std, None))
+            for source, clicking in sources:  # each source's clicks in turn
+                for td in np.arange(t - 8.0, t + 0.5, 2.0):
+                    if clicking(float(td)):
+                        axis = true_axis(source, float(td)) + noise_deg * rng.standard_normal()
+                        dets.append((float(td), float(np.clip(axis, 0, 180)), det_std, None))
             p, h = array_pose(t)
             alon, alat = FRAME.to_lonlat(p[0], p[1])
             events += est.on_batch(t, float(alon), float(alat), h, dets)
