@@ -605,12 +605,12 @@ def test_a_belief_does_not_follow_the_boat_through_an_advised_turn() -> None:
 
 
 def test_a_turn_the_crew_does_not_make_is_no_maneuver() -> None:
-    """Advice to turn west (270) while the boat turns east: no maneuver; the advice lapses at the next interval."""
+    """Advice at 200 s to turn west (the heavier candidate lies west then) while the crew keeps north, and turns
+    east only at 600 s, after the next advice was due: no maneuver, and the advice lapses."""
     advice: list[dict] = []
-    est, _ = run(followed, t_end=590.0, extra=_advise_at(590.0, advice))
-    assert advice[0]["action"] == "turn"
-    est._turn_advised = (590.0, 270.0)  # as if the heavier candidate lay west
-    for k in range(591, 1000):
+    est, _ = run(followed, t_end=200.0, extra=_advise_at(200.0, advice))
+    assert advice[0]["action"] == "turn" and advice[0]["heading_deg"] == pytest.approx(270.0, abs=1.0)
+    for k in range(201, 1000):
         b = boat_path(float(k))
         est.on_boat_fix(float(k), *map(float, FRAME.to_lonlat(b[0], b[1])))
     assert est.maneuvers == [] and est._turn_advised is None
