@@ -84,6 +84,32 @@ describe("UavControl", () => {
     control.tick(store.get());
     assert.equal(control.safeArmed, null, "the second-tap window lapsed");
   });
+
+  it("a second tap on a STOP still shown armed sends it, even just after the window closed", async () => {
+    const { control, clock } = setup("operator");
+    const posted: string[] = [];
+    const real = globalThis.fetch;
+    globalThis.fetch = (async (url: string, init?: RequestInit) => {
+      posted.push(`${url} ${String(init?.body)}`);
+      return new Response(JSON.stringify({ accepted: true, stage: "acked", command_id: "c1", kind: "stop" }),
+        { status: 200, headers: { "Content-Type": "application/json" } });
+    }) as typeof fetch;
+    try {
+      control.safeTap("stop");
+      clock.ms += 5200; // past SAFE_TTL_MS, before a redraw showed the lapse
+      control.safeTap("stop", false);
+      assert.equal(control.safeArmed?.action, "stop", "a tap on a button shown unarmed arms it again, sends nothing");
+      assert.deepEqual(posted, []);
+      clock.ms += 5200;
+      control.safeTap("stop", true);
+      assert.equal(control.safeArmed, null);
+      await new Promise((r) => setTimeout(r, 0));
+      assert.equal(posted.length, 1);
+      assert.match(posted[0], /api\/v1\/uav\/commands .*"kind":"stop"/);
+    } finally {
+      globalThis.fetch = real;
+    }
+  });
 });
 
 describe("REST answers", () => {

@@ -17,10 +17,13 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
 import pytest
+from playwright.sync_api import TimeoutError as PlaywrightTimeoutError
 
 from .conftest import PageGuard, Server, open_guarded
 from .test_console import assert_stayed_local, small_touch_targets
@@ -145,6 +148,42 @@ def tap_clear_of_candidates(page: Any, dist_m: float) -> tuple[float, float]:
     return best[1], best[2]
 
 
+TAP_LOG_JS = """() => {
+  window.__taps = [];
+  if (window.__tapsHooked) return;
+  window.__tapsHooked = true;
+  for (const id of ['uav-stop', 'uav-rtl']) document.querySelector(`[data-testid=${id}]`)?.addEventListener(
+    'click', (e) => window.__taps.push([id, Math.round(performance.now()), e.currentTarget.dataset.armed]));
+}"""
+"""Log each tap on STOP / RETURN: (button, page ms, whether it read "tap again" when tapped)."""
+
+
+@contextmanager
+def explained(page: Any, server: Server, step: str) -> Iterator[None]:
+    """Run a step; if a wait in it times out, fail with what the server and the page knew: the operator actions and
+    commands logged since the step began (but the home updates that follow the boat), the vehicle's own state, the
+    console's result and cancellation lines, and the taps on STOP / RETURN with their page times."""
+    since = last_seq(server)
+    page.evaluate(TAP_LOG_JS)
+    try:
+        yield
+    except PlaywrightTimeoutError as err:
+        cmds = [
+            {k: e["payload"].get(k) for k in ("kind", "origin", "stage", "reason")}
+            for e in events_since(server, since, "uav_command")
+            if e["payload"].get("kind") != "set_home"
+        ]
+        asked = [e["payload"]["detail"] for e in events_since(server, since, "operator_action")]
+        shown = page.locator("[data-testid=command-result], [data-testid=confirm-cancelled]").all_inner_texts()
+        st = uav_state(server)
+        vehicle = {k: st.get(k) for k in ("mode", "airborne", "link", "landed")}
+        taps, now = page.evaluate("() => [window.__taps, Math.round(performance.now())]")
+        raise AssertionError(
+            f"{step}: {err.message.splitlines()[0]}; operator actions: {asked}; commands: {cmds}; vehicle: {vehicle};"
+            f" console: {shown}; taps (button, page ms, read 'tap again'): {taps}, page ms now {now}"
+        ) from err
+
+
 def test_operator_takes_off_flies_stops_and_returns(
     guarded: tuple[Any, PageGuard], demo_server: Server, output_dir: Path
 ) -> None:
@@ -193,8 +232,9 @@ def test_operator_takes_off_flies_stops_and_returns(
     assert distance_m(t_lat, t_lon, *want) < 60, f"picked {title} instead of the tapped point"
     assert 300 < d0 < 800, f"target {d0:.0f} m from the UAV"
     page.screenshot(path=str(output_dir / "uav-04-confirm-goto.png"))
-    hold_confirm(page)
-    page.locator("[data-testid=command-result][data-ok=true]", has_text="Go to").wait_for(timeout=20_000)
+    with explained(page, demo_server, "go to the tapped point"):
+        hold_confirm(page)
+        page.locator("[data-testid=command-result][data-ok=true]", has_text="Go to").wait_for(timeout=20_000)
     deadline = time.monotonic() + 20
     d = d0
     while time.monotonic() < deadline and d > 0.5 * d0:
@@ -208,32 +248,35 @@ def test_operator_takes_off_flies_stops_and_returns(
     # Tap a whale candidate: its sheet offers "fly here", a go-to through the same confirmation.
     cands = page.evaluate("window.rendezvousDebug.candidates()")
     if cands:
-        c = max(cands, key=lambda x: x["weight"])
-        xy = page.evaluate("([lat, lon]) => window.rendezvousDebug.toPage(lat, lon)", [c["lat"], c["lon"]])
-        page.mouse.click(xy["x"], xy["y"])
-        sheet = page.get_by_test_id("candidate-sheet")
-        sheet.wait_for(state="visible", timeout=5_000)
-        page.screenshot(path=str(output_dir / "uav-05b-candidate-sheet.png"))
-        page.get_by_test_id("fly-here").click()
-        page.wait_for_selector("[data-testid=confirm-bar][data-action=goto]")
-        assert f"{sheet.get_attribute('data-belief')}#" in page.get_by_test_id("confirm-title").inner_text()
-        hold_confirm(page)
-        page.locator("[data-testid=command-result][data-ok=true]", has_text="Go to g").wait_for(timeout=20_000)
-        wait_panel(page, "p.mode === 'GUIDED'", 10_000)
+        with explained(page, demo_server, "fly here"):
+            c = max(cands, key=lambda x: x["weight"])
+            xy = page.evaluate("([lat, lon]) => window.rendezvousDebug.toPage(lat, lon)", [c["lat"], c["lon"]])
+            page.mouse.click(xy["x"], xy["y"])
+            sheet = page.get_by_test_id("candidate-sheet")
+            sheet.wait_for(state="visible", timeout=5_000)
+            page.screenshot(path=str(output_dir / "uav-05b-candidate-sheet.png"))
+            page.get_by_test_id("fly-here").click()
+            page.wait_for_selector("[data-testid=confirm-bar][data-action=goto]")
+            assert f"{sheet.get_attribute('data-belief')}#" in page.get_by_test_id("confirm-title").inner_text()
+            hold_confirm(page)
+            page.locator("[data-testid=command-result][data-ok=true]", has_text="Go to g").wait_for(timeout=20_000)
+            wait_panel(page, "p.mode === 'GUIDED'", 10_000)
 
     # STOP: one confirming tap; the mode changes (ArduCopter brakes).
-    page.get_by_test_id("uav-stop").click()
-    page.wait_for_selector("[data-testid=uav-stop][data-armed=true]")
-    page.get_by_test_id("uav-stop").click()
-    stopped = wait_panel(page, "p.mode !== 'GUIDED'", 15_000)
+    with explained(page, demo_server, "STOP"):
+        page.get_by_test_id("uav-stop").click()
+        page.wait_for_selector("[data-testid=uav-stop][data-armed=true]")
+        page.get_by_test_id("uav-stop").click()
+        stopped = wait_panel(page, "p.mode !== 'GUIDED'", 15_000)
     assert stopped["mode"] in ("BRAKE", "LOITER", "POSHOLD"), stopped
     page.screenshot(path=str(output_dir / "uav-06-stopped.png"))
 
     # RETURN: one confirming tap; RTL.
-    page.get_by_test_id("uav-rtl").click()
-    page.wait_for_selector("[data-testid=uav-rtl][data-armed=true]")
-    page.get_by_test_id("uav-rtl").click()
-    wait_panel(page, "p.mode === 'RTL'", 15_000)
+    with explained(page, demo_server, "RETURN"):
+        page.get_by_test_id("uav-rtl").click()
+        page.wait_for_selector("[data-testid=uav-rtl][data-armed=true]")
+        page.get_by_test_id("uav-rtl").click()
+        wait_panel(page, "p.mode === 'RTL'", 15_000)
     page.screenshot(path=str(output_dir / "uav-07-return.png"))
 
     # Takeoff decisions to autonomous (confirmed): the banner says so; back to approve (one tap).

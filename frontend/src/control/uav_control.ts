@@ -178,11 +178,13 @@ export class UavControl {
     });
   }
 
-  /** STOP / RETURN: the first tap arms, the second (within SAFE_TTL_MS) sends. Any pending confirm is dropped. */
-  safeTap(action: "stop" | "rtl"): void {
+  /** STOP / RETURN: the first tap arms, the second (within SAFE_TTL_MS) sends. Any pending confirm is dropped.
+   * `shownArmed`: the button still read "tap again" when tapped. That tap sends even if the window closed a moment
+   * before the screen showed it (a busy tablet redraws late): the operator answered what the screen asked. */
+  safeTap(action: "stop" | "rtl", shownArmed = false): void {
     if (!this.canCommand) return;
     const now = this.store.nowMs();
-    if (this.safeArmed?.action === action && now < this.safeArmed.expiresMs) {
+    if (this.safeArmed?.action === action && (now < this.safeArmed.expiresMs || shownArmed)) {
       this.safeArmed = null;
       void this.execute(this.command(ACTION_LABEL[action], { kind: action }));
       return;

@@ -16,7 +16,7 @@ export class SafeBar {
     const mk = (action: "stop" | "rtl", testid: string) => {
       const b = h("button", { type: "button", class: `btn safe-button safe-${action}`, "data-testid": testid,
         "data-armed": "false" });
-      b.addEventListener("click", () => control.safeTap(action));
+      b.addEventListener("click", () => control.safeTap(action, b.dataset.armed === "true"));
       return b;
     };
     this.stop = mk("stop", "uav-stop");
