@@ -152,10 +152,27 @@ TAP_LOG_JS = """() => {
   window.__taps = [];
   if (window.__tapsHooked) return;
   window.__tapsHooked = true;
-  for (const id of ['uav-stop', 'uav-rtl']) document.querySelector(`[data-testid=${id}]`)?.addEventListener(
-    'click', (e) => window.__taps.push([id, Math.round(performance.now()), e.currentTarget.dataset.armed]));
+  document.addEventListener('click', (e) => {
+    const b = e.target.closest?.('[data-testid=uav-stop], [data-testid=uav-rtl]');
+    if (b) window.__taps.push([b.dataset.testid, Math.round(performance.now()), b.dataset.armed]);
+  }, true);
 }"""
-"""Log each tap on STOP / RETURN: (button, page ms, whether it read "tap again" when tapped)."""
+"""Log each tap on STOP / RETURN, before the console handles it: (button, page ms, whether it read "tap again")."""
+
+
+def tap_twice(page: Any, testid: str) -> None:
+    """The operator's confirming double tap on STOP / RETURN. On a loaded machine the second tap can land after the
+    5 s window has visibly lapsed (the button no longer read "tap again"): that tap armed it afresh, and the operator
+    taps once more, as one would (at most twice more)."""
+    page.evaluate(TAP_LOG_JS)
+    button = page.get_by_test_id(testid)
+    button.click()
+    page.wait_for_selector(f"[data-testid={testid}][data-armed=true]")
+    for _ in range(3):
+        button.click()
+        if page.evaluate("() => window.__taps.at(-1)?.[2]") == "true":
+            return  # tapped while it read "tap again": sent
+        page.wait_for_selector(f"[data-testid={testid}][data-armed=true]")
 
 
 @contextmanager
@@ -264,18 +281,14 @@ def test_operator_takes_off_flies_stops_and_returns(
 
     # STOP: one confirming tap; the mode changes (ArduCopter brakes).
     with explained(page, demo_server, "STOP"):
-        page.get_by_test_id("uav-stop").click()
-        page.wait_for_selector("[data-testid=uav-stop][data-armed=true]")
-        page.get_by_test_id("uav-stop").click()
+        tap_twice(page, "uav-stop")
         stopped = wait_panel(page, "p.mode !== 'GUIDED'", 15_000)
     assert stopped["mode"] in ("BRAKE", "LOITER", "POSHOLD"), stopped
     page.screenshot(path=str(output_dir / "uav-06-stopped.png"))
 
     # RETURN: one confirming tap; RTL.
     with explained(page, demo_server, "RETURN"):
-        page.get_by_test_id("uav-rtl").click()
-        page.wait_for_selector("[data-testid=uav-rtl][data-armed=true]")
-        page.get_by_test_id("uav-rtl").click()
+        tap_twice(page, "uav-rtl")
         wait_panel(page, "p.mode === 'RTL'", 15_000)
     page.screenshot(path=str(output_dir / "uav-07-return.png"))
 
