@@ -7,6 +7,7 @@ section 6).
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import math
 from pathlib import Path
@@ -17,7 +18,8 @@ import pytest
 from rendezvous.cli import main
 from rendezvous.commands.noise_study import _ratio_sem, _sem
 
-FIXTURE = Path(__file__).resolve().parents[1] / "fixtures" / "dswp_short"
+REPO = Path(__file__).resolve().parents[2]
+FIXTURE = REPO / "tests" / "fixtures" / "dswp_short"
 
 
 def _study(out: Path, *extra: str) -> int:
@@ -83,3 +85,63 @@ def test_bad_arguments_are_a_clear_error_and_write_nothing(
 def test_a_folder_without_traces_is_a_clear_error(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["noise-study", str(tmp_path), "--out", str(tmp_path / "n.json")]) != 0
     assert "ground_truth" in capsys.readouterr().err
+
+
+def _pool_module() -> Any:
+    spec = importlib.util.spec_from_file_location("pool_noise_study", REPO / "bench" / "pool_noise_study.py")
+    assert spec is not None and spec.loader is not None
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def _fake_study(seed: int, minima: dict[tuple[bool, float], list[float]]) -> dict[str, Any]:
+    cells = [
+        {
+            "vhf": vhf,
+            "noise_deg": noise,
+            "mean_min_error_m": sum(xs) / len(xs),
+            "sem_m": _sem(xs),
+            "surfacings": len(xs),
+            "surfacings_without_estimate": 1,
+        }
+        for (vhf, noise), xs in minima.items()
+    ]
+    return {"config": {"seed": seed, "noises_deg": [0.1, 5.0]}, "cells": cells}
+
+
+def test_pooled_replicates_equal_one_study_of_all_their_surfacings() -> None:
+    pool = _pool_module().pool
+    a = {
+        (False, 0.1): [50.0, 90.0, 130.0],
+        (False, 5.0): [40.0, 300.0],
+        (True, 0.1): [5.0, 7.0],
+        (True, 5.0): [9.0, 11.0],
+    }
+    b = {
+        (False, 0.1): [70.0, 20.0],
+        (False, 5.0): [60.0, 80.0, 75.0],
+        (True, 0.1): [6.0, 2.0],
+        (True, 5.0): [30.0, 1.0],
+    }
+    pooled = pool([_fake_study(1, a), _fake_study(2, b)])
+    for c in pooled["cells"]:
+        key = (c["vhf"], c["noise_deg"])
+        xs = a[key] + b[key]
+        assert c["surfacings"] == len(xs) and c["surfacings_without_estimate"] == 2
+        assert c["mean_min_error_m"] == pytest.approx(sum(xs) / len(xs))
+        assert c["sem_m"] == pytest.approx(_sem(xs))
+    ref = sum(a[(False, 0.1)] + b[(False, 0.1)]) / 5
+    assert pooled["reference_m"] == pytest.approx(ref)
+    assert pooled["cells"][1]["relative"] == pytest.approx(pooled["cells"][1]["mean_min_error_m"] / ref)
+    assert pooled["table"].splitlines()[0] == "| setting | 0.1 deg | 5 deg |"
+
+
+def test_pooling_one_study_gives_its_own_table(result: dict[str, Any]) -> None:
+    assert _pool_module().pool([result])["table"] == result["table"]
+
+
+def test_the_same_runs_twice_are_not_replicates() -> None:
+    study = _fake_study(7, {(False, 0.1): [1.0, 2.0], (True, 0.1): [1.0, 3.0]})
+    with pytest.raises(ValueError, match="share a seed"):
+        _pool_module().pool([study, study])

@@ -104,6 +104,11 @@ def study(
                     "surfacings_without_estimate": missing,
                 }
             )
+    return add_relative(cells, noises)
+
+
+def add_relative(cells: list[dict[str, Any]], noises: list[float]) -> dict[str, Any]:
+    """Give every cell its ratio to acoustic-only at the lowest noise, with the ratio's standard error."""
     ref_cell = next(c for c in cells if not c["vhf"] and c["noise_deg"] == min(noises))
     ref = ref_cell["mean_min_error_m"]
     for c in cells:
