@@ -179,19 +179,3 @@ def test_a_vhf_track_stays_finite_and_counts_its_run_of_bearings(
         else:
             assert new.n_bearings == 1 and new.serial == k + 1 and log_d == -np.log(360.0)
         track = new
-
-
-@settings(max_examples=200, deadline=None)
-@given(st.lists(angles, min_size=1, max_size=20), st.floats(min_value=0.1, max_value=30.0))
-def test_folded_readings_stay_on_the_axis_mirror_symmetric_and_no_wider_than_unfolded(
-    alpha: list[float], s: float
-) -> None:
-    a = np.array(alpha)
-    mean, factor = bf.folded_axis(a, s)
-    back, back_factor = bf.folded_axis(180.0 - a, s)
-    assert np.all((mean >= 0.0) & (mean <= 180.0))
-    assert np.all((factor >= 1.0 - 2.0 / np.pi - 1e-12) & (factor <= 1.0))
-    np.testing.assert_allclose(back, 180.0 - mean, atol=1e-9)
-    np.testing.assert_allclose(back_factor, factor, atol=1e-12)
-    toward_broadside = np.where(a <= 90.0, mean >= a, mean <= a)
-    assert np.all(toward_broadside)

@@ -78,44 +78,6 @@ def test_axis_update_keeps_mirror_weights_when_symmetric() -> None:
     assert abs(float(w @ ang) - 61.5) < 1.5  # pulled toward the measurement
 
 
-def _fold(x: np.ndarray) -> np.ndarray:
-    """What the array reads: an angle past either end comes back reflected (the simulator's sensor does this)."""
-    x = np.abs(x) % 360.0
-    return np.where(x > 180.0, 360.0 - x, x)
-
-
-@pytest.mark.parametrize("s", [1.0, 5.0, 15.0, 30.0])
-@pytest.mark.parametrize("alpha", [0.0, 3.0, 10.0, 25.0, 90.0, 170.0, 180.0])
-def test_folded_axis_gives_the_mean_and_spread_of_folded_readings(s: float, alpha: float) -> None:
-    y = _fold(alpha + np.random.default_rng(7).normal(0.0, s, 200_000))
-    mean, factor = bf.folded_axis(np.array([alpha]), s)
-    assert mean[0] == pytest.approx(float(np.mean(y)), abs=0.02 * s)
-    assert factor[0] == pytest.approx(float(np.var(y)) / s**2, abs=0.02)
-
-
-def test_folded_axis_biases_readings_toward_broadside_only_near_the_ends() -> None:
-    mean, factor = bf.folded_axis(np.array([0.0, 180.0, 45.0, 135.0, 90.0]), 5.0)
-    assert mean[0] == pytest.approx(2.0 * 5.0 / np.sqrt(2.0 * np.pi))  # E|N(0, s^2)| = s sqrt(2 / pi)
-    assert mean[1] == pytest.approx(180.0 - mean[0])
-    assert factor[0] == factor[1] == pytest.approx(1.0 - 2.0 / np.pi)
-    assert list(mean[2:]) == [45.0, 135.0, 90.0] and list(factor[2:]) == [1.0, 1.0, 1.0]
-
-
-def test_an_endfire_reading_is_taken_for_a_source_nearer_the_end_than_it_reads() -> None:
-    """Five detections of 15 deg std from a source dead ahead average ~12 deg, not 0: read with folding, the
-    posterior puts the source nearer the axis than the plain Gaussian does."""
-    reading = float(np.mean(_fold(np.random.default_rng(3).normal(0.0, 15.0, (5, 4000)))))
-    sd_mean = 15.0 / np.sqrt(5.0)
-    plain, folded = (
-        bf.init_cloud(np.random.default_rng(1), 4000, 0.0, ARRAY, NORTH, 15.0, 12.0, 150.0, 0.5, 0.2) for _ in range(2)
-    )
-    bf.update_axis(plain, ARRAY, NORTH, reading, sd_mean, 0.05)
-    bf.update_axis(folded, ARRAY, NORTH, reading, sd_mean, 0.05, fold_sd_deg=15.0)
-    at = [float(c.weights() @ bf.axis_angles(c, ARRAY, NORTH)) for c in (plain, folded)]
-    assert at[1] < at[0] - 2.0
-    assert at[0] == pytest.approx(reading, abs=3.0)
-
-
 def test_vhf_bearing_resolves_the_mirror() -> None:
     rng = np.random.default_rng(3)
     c = _cloud()

@@ -13,8 +13,7 @@ plus a zero-mean Ornstein-Uhlenbeck relative velocity (std ``relative_speed_sd_m
 the prior median on ``station_keeping_s`` (a stationary log-normal range prior: range is hardly observable from
 bearings while the boat follows).
 
-Measurement: axis angle (0..180, mirror-invariant) with a robust Gaussian + uniform-outlier likelihood, each
-particle's expected reading folded at the array's ends as the detections are (`folded_axis`); VHF: an
+Measurement: axis angle (0..180, mirror-invariant) with a robust Gaussian + uniform-outlier likelihood; VHF: an
 unambiguous world bearing. Weights are kept as logs; resampling is systematic, triggered by the effective sample
 size. Randomness only from the `numpy.random.Generator` passed in.
 """
@@ -26,7 +25,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.special import ndtr
 
 FloatArray = NDArray[np.float64]
 _LOG_UNIFORM_AXIS = -np.log(180.0)
@@ -183,50 +181,7 @@ def axis_angles(cloud: Cloud, array_en: FloatArray, heading_deg: float) -> Float
     return np.asarray(np.abs((beta - heading_deg + 180.0) % 360.0 - 180.0), dtype=np.float64)
 
 
-def _shortfall(z: FloatArray) -> FloatArray:
-    """E[max(0, -z - Z)] for a standard normal Z: phi(z) - z Phi(-z), >= 0 (rounding clipped)."""
-    g = np.exp(-0.5 * z * z) / math.sqrt(2.0 * math.pi) - z * ndtr(-z)
-    return np.asarray(np.maximum(g, 0.0), dtype=np.float64)
-
-
-def folded_axis(alpha_deg: FloatArray, fold_sd_deg: float) -> tuple[FloatArray, FloatArray]:
-    """Expected reading (deg) and variance factor of the axis angle of a source at ``alpha_deg`` (0..180) whose
-    detections err by N(0, ``fold_sd_deg``^2) before the array folds them back into 0..180.
-
-    A linear array cannot read past its ends: near endfire an error that would carry the angle below 0 (or above
-    180) reads as its reflection, so readings there are biased toward broadside and less spread. At the nearer end,
-    at angle a from it, Y ~ N(a, s^2) reads |Y|: E|Y| = a + 2 s g(a / s) with g the normal shortfall, and
-    Var|Y| = a^2 + s^2 - (E|Y|)^2, down to (1 - 2 / pi) s^2 at the end itself; the factor is Var / s^2. The far
-    end is left out (for s up to 30 deg it moves the mean by under 0.03 deg), and so are angles more than 8 s from
-    either end, which read unbiased (mean a, factor 1).
-    """
-    s = float(fold_sd_deg)
-    mean = np.array(alpha_deg, dtype=np.float64, copy=True)
-    factor = np.ones_like(mean)
-    a = np.minimum(mean, 180.0 - mean)
-    near = np.flatnonzero(a < 8.0 * s)
-    if near.size:
-        an = a[near]
-        g = s * _shortfall(an / s)
-        mean[near] += np.where(mean[near] <= 90.0, 2.0, -2.0) * g
-        factor[near] = np.clip((an * an + s * s - (an + 2.0 * g) ** 2) / (s * s), 1.0 - 2.0 / math.pi, 1.0)
-    return mean, factor
-
-
-def predicted_axis(
-    alpha_deg: FloatArray, sigma_deg: float, fold_sd_deg: float
-) -> tuple[FloatArray, FloatArray | float]:
-    """Each particle's expected axis-angle reading and its std (deg): the particle's own angle and ``sigma_deg``
-    without folding (``fold_sd_deg`` = 0), else `folded_axis` of the detections' std, the std scaled alike."""
-    if fold_sd_deg <= 0.0:
-        return alpha_deg, sigma_deg
-    mean, factor = folded_axis(alpha_deg, fold_sd_deg)
-    return mean, sigma_deg * np.sqrt(factor)
-
-
-def _robust_loglik(
-    err_deg: FloatArray, sigma_deg: float | FloatArray, outlier: float, log_uniform: float
-) -> FloatArray:
+def _robust_loglik(err_deg: FloatArray, sigma_deg: float, outlier: float, log_uniform: float) -> FloatArray:
     g = -0.5 * (err_deg / sigma_deg) ** 2 - np.log(sigma_deg * np.sqrt(2.0 * np.pi))
     if outlier <= 0.0:
         return np.asarray(g, dtype=np.float64)
@@ -242,20 +197,16 @@ def update_axis(
     outlier: float,
     side_evidence: float = 1.0,
     side_sigma_deg: float = 0.0,
-    fold_sd_deg: float = 0.0,
 ) -> float:
     """Weight by an axis-angle measurement (degrees); returns the log marginal likelihood of the measurement.
 
-    ``sigma_deg``: std of the measurement (a cluster's mean); ``fold_sd_deg``: std of one detection about the true
-    angle, common part included, by which each particle's expected reading is folded at the array's ends
-    (`predicted_axis`; 0 = no folding). Within each hypothesis the update is exact. Between the two hypotheses of an
-    unresolved belief, weight moves by each hypothesis' Gaussian-approximated marginal likelihood, with
-    ``side_sigma_deg`` of extra std (the array axis is only known to a few degrees, so mirror evidence below that is
-    not evidence) and raised to the power ``side_evidence`` in (0, 1] (consecutive batches share their errors).
+    Within each hypothesis the update is exact. Between the two hypotheses of an unresolved belief, weight moves
+    by each hypothesis' Gaussian-approximated marginal likelihood, with ``side_sigma_deg`` of extra std (the
+    array axis is only known to a few degrees, so mirror evidence below that is not evidence) and raised to the
+    power ``side_evidence`` in (0, 1] (consecutive batches share their errors).
     """
-    alpha, sd_p = predicted_axis(axis_angles(cloud, array_en, heading_deg), sigma_deg, fold_sd_deg)
-    ll = _robust_loglik(alpha - axis_deg, sd_p, outlier, _LOG_UNIFORM_AXIS)
-    var_p = np.broadcast_to(np.square(sd_p), alpha.shape)
+    alpha = axis_angles(cloud, array_en, heading_deg)
+    ll = _robust_loglik(alpha - axis_deg, sigma_deg, outlier, _LOG_UNIFORM_AXIS)
     if cloud.paired and (side_evidence < 1.0 or side_sigma_deg > 0.0):
         for lab in (0, 1):
             m = cloud.label == lab
@@ -265,7 +216,7 @@ def update_axis(
             exact = float(np.log(np.sum(w * np.exp(ll[m] - np.max(ll[m])))) + np.max(ll[m]))
             mu = float(w @ alpha[m])
             var = float(w @ (alpha[m] - mu) ** 2)
-            sd = float(np.sqrt(float(w @ var_p[m]) + var + side_sigma_deg**2))
+            sd = float(np.sqrt(sigma_deg**2 + var + side_sigma_deg**2))
             approx = float(_robust_loglik(np.array([mu - axis_deg]), sd, outlier, _LOG_UNIFORM_AXIS)[0])
             ll[m] += side_evidence * approx - exact
     return _apply(cloud, ll)

@@ -265,7 +265,7 @@ class Estimator:
             w = b.cloud.weights()
             for i, c in enumerate(clusters):
                 here = np.array([c.east, c.north]) - vel * (c.t - b.cloud.t)
-                alpha, _ = bf.predicted_axis(bf.axis_angles(b.cloud, here, c.heading_deg), 0.0, self._fold_sd(c))
+                alpha = bf.axis_angles(b.cloud, here, c.heading_deg)
                 mean, spread, wk = [], [], []
                 for lab in (0, 1):
                     m = b.cloud.label == lab
@@ -288,21 +288,11 @@ class Estimator:
         gated = {i for i in range(len(clusters)) if np.any(np.isfinite(cost[i]) & vocal)}
         return dict(res.pairs), gated, np.isfinite(cost)
 
-    def _common_var(self, c: Cluster) -> float:
-        """Variance (deg^2) of the error common to a cluster's detections: the batch-common part and the array
-        heading's uncertainty while it turns."""
-        _, _, h = self.track.pose(np.array([c.t - 5.0, c.t + 5.0]))
-        turn = abs((float(h[1] - h[0]) + 180.0) % 360.0 - 180.0) * self.p.turn_sigma_factor
-        return float(self.p.bearing_sys_deg**2 + turn**2)
-
     def _sigma(self, c: Cluster) -> float:
         """Std (deg) of a cluster's axis angle: random part, batch-common part, and array-heading uncertainty."""
-        return float(np.sqrt(self._common_var(c) + c.sigma_deg**2))
-
-    def _fold_sd(self, c: Cluster) -> float:
-        """Std (deg) of one of its detections about the true axis angle, common part included: the error the array
-        folds at its ends (`beliefs.folded_axis`). The members' std is the mean's std times sqrt(n)."""
-        return float(np.sqrt(self._common_var(c) + c.n * c.sigma_deg**2))
+        _, _, h = self.track.pose(np.array([c.t - 5.0, c.t + 5.0]))
+        turn = abs((float(h[1] - h[0]) + 180.0) % 360.0 - 180.0) * self.p.turn_sigma_factor
+        return float(np.sqrt(self.p.bearing_sys_deg**2 + c.sigma_deg**2 + turn**2))
 
     def _update(self, b: Belief, c: Cluster) -> Emitted:
         self._predict(b, c.t)
@@ -328,7 +318,6 @@ class Estimator:
             self.p.outlier_prob,
             self.p.side_evidence,
             self.p.side_sigma_deg,
-            self._fold_sd(c),
         )
         bf.maybe_resample(b.cloud, self.rng, self.p.ess_fraction, self.p.resolve_weight)
         b.n_matches += 1
