@@ -72,11 +72,14 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     try:
         pooled = pool([json.loads(p.read_text()) for p in args.studies])
-    except (OSError, ValueError, KeyError) as err:
+        if args.out is not None:
+            args.out.write_text(json.dumps(pooled, indent=1))
+    except (OSError, ValueError) as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
-    if args.out is not None:
-        args.out.write_text(json.dumps(pooled, indent=1))
+    except KeyError as err:
+        print(f"error: not a noise-study output (no {err} field)", file=sys.stderr)
+        return 2
     print(pooled["table"])
     return 0
 
