@@ -29,7 +29,7 @@ def pool_cells(cells: list[dict[str, Any]]) -> dict[str, Any]:
             continue
         if m is None or (k >= 2 and se is None):
             raise ValueError(f"cell {c['vhf']}/{c['noise_deg']} has surfacings but no mean or standard error")
-        var = (se * math.sqrt(k)) ** 2 if k >= 2 else 0.0
+        var = k * se * se if k >= 2 else 0.0  # the sample variance: se = sd / sqrt(k)
         total += k * m
         sumsq += (k - 1) * var + k * m * m
     mean = total / n if n else None

@@ -7,19 +7,18 @@ section 6).
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import math
 from pathlib import Path
 from typing import Any
 
 import pytest
+from tests.integration import bench_module
 
 from rendezvous.cli import main
 from rendezvous.commands.noise_study import _ratio_sem, _sem
 
-REPO = Path(__file__).resolve().parents[2]
-FIXTURE = REPO / "tests" / "fixtures" / "dswp_short"
+FIXTURE = Path(__file__).resolve().parents[1] / "fixtures" / "dswp_short"
 
 
 def _study(out: Path, *extra: str) -> int:
@@ -88,11 +87,7 @@ def test_a_folder_without_traces_is_a_clear_error(tmp_path: Path, capsys: pytest
 
 
 def _pool_module() -> Any:
-    spec = importlib.util.spec_from_file_location("pool_noise_study", REPO / "bench" / "pool_noise_study.py")
-    assert spec is not None and spec.loader is not None
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return bench_module.load("pool_noise_study")
 
 
 def _fake_study(seed: int, minima: dict[tuple[bool, float], list[float]]) -> dict[str, Any]:

@@ -7,29 +7,18 @@ Floors (targets.md): median error <= 100 m and coverage >= 0.95 on every trace. 
 
 from __future__ import annotations
 
-import importlib.util
 import itertools
 import json
 import shutil
-import sys
 from pathlib import Path
-from types import ModuleType
 
 import pytest
+from tests.integration import bench_module
 
 from rendezvous.cli import main
 
 REPO = Path(__file__).resolve().parents[2]
 TRACES = ["2023-11-21_trace0", "2023-11-21_trace1", "2023-11-22_trace2", "2023-11-22_trace3"]
-
-
-def _scorer() -> ModuleType:
-    spec = importlib.util.spec_from_file_location("score_track", REPO / "bench" / "score_track.py")
-    assert spec and spec.loader
-    mod = importlib.util.module_from_spec(spec)
-    sys.modules["score_track"] = mod
-    spec.loader.exec_module(mod)
-    return mod
 
 
 @pytest.fixture(scope="module")
@@ -51,7 +40,7 @@ def test_track_meets_the_localisation_floor(
     lines = [json.loads(x) for x in out.read_text().splitlines()]
     assert all(set(s) >= {"t", "beliefs"} for s in lines)
     assert all("particles" not in b for s in lines for b in s["beliefs"])
-    score = _scorer().score_file(out, shared_data / "traces/engineered-whale-2023-11", prefix)
+    score = bench_module.load("score_track").score_file(out, shared_data / "traces/engineered-whale-2023-11", prefix)
     assert score["coverage"] >= 0.95, score
     assert score["median_error_m"] <= 100.0, score
     assert score["median_error_m"] < score["trivial_median_m"], score
