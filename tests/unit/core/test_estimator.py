@@ -353,9 +353,12 @@ def test_a_silence_whose_clicks_went_to_a_new_belief_is_not_a_surfacing() -> Non
     # nor is the silence evidence for the planner: the odds it is at the surface are the dive model's prior
     assert est.p_surface(a, 800.0) == est.dive.p_surfacing(0.0, a.state.last_match_t - a.state.vocal_since_t)
     assert not any(p.get("status") == "surfaced" for ty, p in events if ty == "belief_status")
-    est.on_clock(900.0)  # the fragment falls silent too
+    est.on_clock(900.0)  # the fragment falls silent too (its last click at 800 s)
     est.on_clock(910.0)
-    assert a.state.status == "surfaced"
+    assert a.state.status == "silent"  # the group's silence counts from the fragment's last click: 110 s
+    assert est.p_surface(a, 910.0) == est.dive.p_surfacing(110.0, 800.0 - a.state.vocal_since_t)
+    est.on_clock(990.0)  # 190 s after it: a surfacing, for both on one clock
+    assert a.state.status == "surfaced" and est.beliefs[-1].state.status == "surfaced"
 
 
 def astern(t: float) -> np.ndarray:

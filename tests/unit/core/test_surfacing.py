@@ -15,6 +15,19 @@ def test_vocal_silent_surfaced_vocal() -> None:
     assert on_acoustic_match(s, 400.0) and s.status == "vocal" and s.vocal_since_t == 400.0 and s.last_match_t == 400.0
 
 
+def test_a_silence_counts_from_when_the_group_was_last_heard() -> None:
+    """Clicks heard after this belief's last match (by a belief that carries them) restart the surfacing clock, not
+    the vocal -> silent label, which is about this belief's own matches."""
+    s = StatusState("vocal", 0.0, 0.0, 0.0)
+    model = SilenceThreshold(180.0)
+    assert on_time(s, 200.0, 60.0, model, 0.5, heard_t=100.0) and s.status == "silent" and s.since_t == 60.0
+    assert not on_time(s, 270.0, 60.0, model, 0.5, heard_t=100.0) and s.status == "silent"
+    assert on_time(s, 280.0, 60.0, model, 0.5, heard_t=100.0) and s.status == "surfaced"
+    earlier = StatusState("vocal", 0.0, 50.0, 0.0)
+    on_time(earlier, 240.0, 60.0, model, 0.5, heard_t=10.0)  # an older click than its own changes nothing
+    assert earlier.status == "surfaced"
+
+
 def test_vhf_means_surfaced_at_once() -> None:
     s = StatusState("vocal", 0.0, 10.0, 0.0)
     assert on_vhf_match(s, 20.0) and s.status == "surfaced" and s.last_vhf_t == 20.0

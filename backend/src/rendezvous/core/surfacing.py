@@ -68,15 +68,25 @@ def on_vhf_match(s: StatusState, t: float) -> bool:
     return _set(s, "surfaced", t)
 
 
-def on_time(s: StatusState, t: float, delta_silent_s: float, model: DiveModel, p_threshold: float) -> bool:
-    """Advance the status to time t without a new match; returns True when it changed."""
-    silent_for = t - s.last_match_t
-    if s.status == "vocal" and silent_for >= delta_silent_s:
+def on_time(
+    s: StatusState,
+    t: float,
+    delta_silent_s: float,
+    model: DiveModel,
+    p_threshold: float,
+    heard_t: float | None = None,
+) -> bool:
+    """Advance the status to time t without a new match; returns True when it changed. ``heard_t``: when the group
+    was last heard, if later than this belief's own last match (its clicks went to another belief); the silence
+    that may be a surfacing counts from it."""
+    heard = s.last_match_t if heard_t is None else max(heard_t, s.last_match_t)
+    silent_for = t - heard
+    if s.status == "vocal" and t - s.last_match_t >= delta_silent_s:
         changed = _set(s, "silent", s.last_match_t + delta_silent_s)
-        if model.p_surfacing(silent_for, s.last_match_t - s.vocal_since_t) >= p_threshold:
+        if model.p_surfacing(silent_for, heard - s.vocal_since_t) >= p_threshold:
             _set(s, "surfaced", t)
         return changed
-    if s.status == "silent" and model.p_surfacing(silent_for, s.last_match_t - s.vocal_since_t) >= p_threshold:
+    if s.status == "silent" and model.p_surfacing(silent_for, heard - s.vocal_since_t) >= p_threshold:
         return _set(s, "surfaced", t)
     return False
 
