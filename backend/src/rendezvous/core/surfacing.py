@@ -77,8 +77,8 @@ def on_time(
     heard_t: float | None = None,
 ) -> bool:
     """Advance the status to time t without a new match; returns True when it changed. ``heard_t``: when the group
-    was last heard, if later than this belief's own last match (its clicks went to another belief); the silence
-    that may be a surfacing counts from it."""
+    was last heard, if later than this belief's own last match (its clicks went to another belief): the silence that
+    may be a surfacing counts from it, and the clicking bout before that silence lasts to it."""
     heard = s.last_match_t if heard_t is None else max(heard_t, s.last_match_t)
     silent_for = t - heard
     if s.status == "vocal" and t - s.last_match_t >= delta_silent_s:
