@@ -351,7 +351,7 @@ def test_a_silence_whose_clicks_went_to_a_new_belief_is_not_a_surfacing() -> Non
     (a,) = [b for b in est.beliefs if b.key != 99]
     assert a.state.status == "silent"  # 540 s of silence: a surfacing after 180 s, were it not explained
     # nor is the silence evidence for the planner: the odds it is at the surface are the dive model's prior
-    assert est.p_surface(a, 800.0) == est.dive.p_surfacing(0.0, a.state.last_match_t - a.state.vocal_since_t)
+    assert est.p_surface(a, 800.0) == est.dive.p_surfacing(0.0, 800.0 - a.state.vocal_since_t)
     assert not any(p.get("status") == "surfaced" for ty, p in events if ty == "belief_status")
     est.on_clock(900.0)  # the fragment falls silent too (its last click at 800 s)
     est.on_clock(910.0)

@@ -39,6 +39,27 @@ class _Never:
         return 0.0
 
 
+class _Recording:
+    """A dive model that records what it is asked and never calls a surfacing."""
+
+    def __init__(self) -> None:
+        self.asked: list[tuple[float, float]] = []
+
+    def p_surfacing(self, silent_for_s: float, vocal_for_s: float) -> float:
+        self.asked.append((silent_for_s, vocal_for_s))
+        return 0.0
+
+
+def test_the_bout_before_a_silence_lasts_to_when_the_group_was_last_heard() -> None:
+    s = StatusState("vocal", 0.0, 100.0, 20.0)  # its own clicks from 20 to 100 s, the group's heard to 150 s
+    model = _Recording()
+    on_time(s, 200.0, 60.0, model, 0.5, heard_t=150.0)
+    on_time(s, 230.0, 60.0, model, 0.5, heard_t=150.0)
+    assert s.status == "silent" and model.asked == [(50.0, 130.0), (80.0, 130.0)]
+    on_time(s, 240.0, 60.0, model, 0.5)  # without a later click, its own
+    assert model.asked[-1] == (140.0, 80.0)
+
+
 def test_pluggable_dive_model() -> None:
     s = StatusState("vocal", 0.0, 0.0, 0.0)
     on_time(s, 10_000.0, 60.0, _Never(), 0.5)
