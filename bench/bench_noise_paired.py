@@ -1,0 +1,150 @@
+"""Paired open-loop noise study: how the estimator's error at the surfacing depends on the bearing noise alone.
+
+The closed-loop noise study (`rendezvous noise-study`) cannot tell the estimator's sensitivity to bearing noise from
+the scatter of the closed loop: a different noise changes the beliefs, so the crew steers elsewhere, and each
+noise level meets different surfacings from a different boat track. Here the loop is opened so that only the noise
+differs. The crew steers by the truth (the simulator's crew, given a belief at the true whale position and the level
+it would hear), and at each 5-minute decision turns 70 deg off the whale, to alternate sides, for 2 minutes, instead
+of obeying the estimator's advice; the UAV never flies. Every random draw of the simulator (start, boat, fluke-up
+report, click times and counts, the noise's unit normal draws) is then the same at every noise level, which only
+scales the bearing errors, and the estimator is seeded the same. Each surfacing's minimum localisation error (the
+noise study's metric) is compared between noise levels surfacing by surfacing.
+
+Writes bench/results/noise_paired.json. Usage: .venv/bin/python bench/bench_noise_paired.py [--runs N] [--seed S]
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import statistics
+import sys
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+from typing import Any
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from common import write_result
+from rendezvous.app.pipeline_types import Consumer
+from rendezvous.commands.noise_study import trace_names
+from rendezvous.sim.study import _Run
+from rendezvous.sim.study_config import StudyConfig
+from rendezvous.sim.whale import WhaleTruth
+
+DATA = Path(__file__).resolve().parents[2] / "shared" / "data" / "traces" / "dswp"
+NOISES = (0.1, 5.0, 10.0, 15.0)
+TURN_OFF_DEG = 70.0
+TURN_HOLD_S = 120.0
+
+
+def _estimator_only(cfg: StudyConfig, seed: int) -> list[Consumer]:
+    from rendezvous.app.estimator_consumer import EstimatorConsumer
+    from rendezvous.core.dive_model import SurfacingOdds
+    from rendezvous.core.estimator_params import EstimatorParams
+
+    return [EstimatorConsumer(EstimatorParams(display_particles=0), seed=seed, dive_model=SurfacingOdds())]
+
+
+class _OpenLoopRun(_Run):
+    """A study run whose crew steers by the truth and turns on a fixed schedule (see the module docstring)."""
+
+    side = 1.0
+    last_vocal_t = -math.inf
+
+    def step(self, t: float, dt: float) -> None:
+        w = self.w_enu(t)
+        if self.whale.vocal(t):
+            self.last_vocal_t = t
+        rng_m = max(math.hypot(w[0] - self.array.east, w[1] - self.array.north), 1.0)
+        lon, lat = self.lonlat(w)
+        level = self.array.cfg.source_level_db - 20.0 * math.log10(rng_m)
+        heard = t if self.whale.vocal(t) else self.last_vocal_t
+        self.console.snapshot = {
+            "beliefs": [
+                {"candidates": [{"lon": lon, "lat": lat, "weight": 1.0}], "last_match_t": heard, "amplitude_db": level}
+            ]
+        }
+        if t >= self.boat.next_decision_t:
+            to = math.degrees(math.atan2(w[0] - self.boat.east, w[1] - self.boat.north))
+            self.side = -self.side
+            heading = (to + self.side * TURN_OFF_DEG) % 360.0
+            self.console.advice = {"action": "turn", "heading_deg": heading, "hold_s": TURN_HOLD_S}
+        super().step(t, dt)
+
+
+def _one(job: tuple[str, int, int, float]) -> tuple[str, int, float, list[float | None]]:
+    prefix, seed, run, noise = job
+    cfg = StudyConfig(DATA, prefix, runs=run + 1, seed=seed, acoustic_noise_deg=noise)
+    r = _OpenLoopRun(cfg, WhaleTruth.load(DATA, prefix), run, _estimator_only, None)
+    try:
+        r.report_fluke_up()
+        t = r.start_t
+        while t < r.end_t:
+            t += 1.0
+            r.step(t, 1.0)
+    finally:
+        r.uav.close()
+    return prefix, run, noise, r.record()["min_error_by_surfacing_m"]
+
+
+def _summary(pairs: list[tuple[float, float]]) -> dict[str, Any]:
+    """Mean of each side, the ratio of the means, and the paired difference's mean and standard error."""
+    a = [p[0] for p in pairs]
+    b = [p[1] for p in pairs]
+    d = [y - x for x, y in pairs]
+    ma, mb = statistics.fmean(a), statistics.fmean(b)
+    sd = statistics.stdev(d) / math.sqrt(len(d)) if len(d) >= 2 else None
+    return {
+        "surfacings": len(pairs),
+        "reference_mean_m": round(ma, 1),
+        "mean_m": round(mb, 1),
+        "ratio_of_means": round(mb / ma, 3) if ma else None,
+        "paired_difference_m": round(statistics.fmean(d), 1),
+        "paired_difference_sem_m": round(sd, 1) if sd is not None else None,
+        "ratio_sem": round(sd / ma, 3) if sd is not None and ma else None,
+        "worse_than_reference": sum(1 for x, y in pairs if y > x),
+        "better_than_reference": sum(1 for x, y in pairs if y < x),
+        "median_of_ratios": round(statistics.median(y / x for x, y in pairs if x > 0), 3),
+    }
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--runs", type=int, default=6, help="runs per whale-day")
+    ap.add_argument("--seed", type=int, default=0, help="study seed (whale-day k uses seed + 1000 k)")
+    ap.add_argument("--workers", type=int, default=2)
+    args = ap.parse_args()
+    names = trace_names(DATA, None)
+    jobs = [(n, args.seed + 1000 * k, run, z) for k, n in enumerate(names) for run in range(args.runs) for z in NOISES]
+    with ProcessPoolExecutor(args.workers) as pool:
+        done = list(pool.map(_one, jobs))
+    by = {(p, run, z): m for p, run, z, m in done}
+    ref = NOISES[0]
+    cells: dict[str, Any] = {}
+    for z in NOISES[1:]:
+        pairs: list[tuple[float, float]] = []
+        for n in names:
+            for run in range(args.runs):
+                for x, y in zip(by[(n, run, ref)], by[(n, run, z)], strict=True):
+                    if x is not None and y is not None:
+                        pairs.append((x, y))
+        cells[f"{z:g}"] = _summary(pairs)
+    write_result(
+        "noise_paired",
+        {
+            "method": "open loop, crew steers by the truth, scripted turns, no UAV; same draws at every noise",
+            "traces": names,
+            "runs_per_trace": args.runs,
+            "seed": args.seed,
+            "reference_noise_deg": ref,
+            "against_reference": cells,
+            "per_run": [
+                {"trace": p, "run": run, "noise_deg": z, "min_error_by_surfacing_m": m} for p, run, z, m in done
+            ],
+        },
+    )
+
+
+if __name__ == "__main__":
+    main()
