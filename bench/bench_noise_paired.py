@@ -4,10 +4,11 @@ The closed-loop noise study (`rendezvous noise-study`) cannot tell the estimator
 the scatter of the closed loop: a different noise changes the beliefs, so the crew steers elsewhere, and each
 noise level meets different surfacings from a different boat track. Here the loop is opened so that only the noise
 differs. The crew steers by the truth (the simulator's crew, given a belief at the true whale position and the level
-it would hear), and at each 5-minute decision turns 70 deg off the whale, to alternate sides, for 2 minutes, instead
-of obeying the estimator's advice; the UAV never flies. Every random draw of the simulator (start, boat, fluke-up
-report, click times and counts, the noise's unit normal draws) is then the same at every noise level, which only
-scales the bearing errors, and the estimator is seeded the same. Each surfacing's minimum localisation error (the
+it would hear) and ignores the estimator's maneuver advice, which depends on the beliefs; the UAV never flies. (A
+scripted turn instead of the advice would be a maneuver the estimator was not told of, which it takes for
+following.) Every random draw of the simulator (start, boat, fluke-up report, click times and counts, the noise's
+unit normal draws) is then the same at every noise level, which only scales the bearing errors, and the estimator is
+seeded the same. Each surfacing's minimum localisation error (the
 noise study's metric) is compared between noise levels surfacing by surfacing.
 
 Writes bench/results/noise_paired.json. Usage: .venv/bin/python bench/bench_noise_paired.py [--runs N] [--seed S]
@@ -34,8 +35,6 @@ from rendezvous.sim.whale import WhaleTruth
 
 DATA = Path(__file__).resolve().parents[2] / "shared" / "data" / "traces" / "dswp"
 NOISES = (0.1, 5.0, 10.0, 15.0)
-TURN_OFF_DEG = 70.0
-TURN_HOLD_S = 120.0
 
 
 def _estimator_only(cfg: StudyConfig, seed: int) -> list[Consumer]:
@@ -47,9 +46,8 @@ def _estimator_only(cfg: StudyConfig, seed: int) -> list[Consumer]:
 
 
 class _OpenLoopRun(_Run):
-    """A study run whose crew steers by the truth and turns on a fixed schedule (see the module docstring)."""
+    """A study run whose crew steers by the truth and takes no advice (see the module docstring)."""
 
-    side = 1.0
     last_vocal_t = -math.inf
 
     def step(self, t: float, dt: float) -> None:
@@ -65,11 +63,7 @@ class _OpenLoopRun(_Run):
                 {"candidates": [{"lon": lon, "lat": lat, "weight": 1.0}], "last_match_t": heard, "amplitude_db": level}
             ]
         }
-        if t >= self.boat.next_decision_t:
-            to = math.degrees(math.atan2(w[0] - self.boat.east, w[1] - self.boat.north))
-            self.side = -self.side
-            heading = (to + self.side * TURN_OFF_DEG) % 360.0
-            self.console.advice = {"action": "turn", "heading_deg": heading, "hold_s": TURN_HOLD_S}
+        self.console.advice = None
         super().step(t, dt)
 
 
@@ -133,7 +127,7 @@ def main() -> None:
     write_result(
         "noise_paired",
         {
-            "method": "open loop, crew steers by the truth, scripted turns, no UAV; same draws at every noise",
+            "method": "open loop, crew steers by the truth, takes no advice, no UAV; same draws at every noise",
             "traces": names,
             "runs_per_trace": args.runs,
             "seed": args.seed,
