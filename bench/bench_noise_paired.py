@@ -67,10 +67,10 @@ class _OpenLoopRun(_Run):
         super().step(t, dt)
 
 
-def _one(job: tuple[str, int, int, float]) -> tuple[str, int, float, list[float | None]]:
-    prefix, seed, run, noise = job
-    cfg = StudyConfig(DATA, prefix, runs=run + 1, seed=seed, acoustic_noise_deg=noise)
-    r = _OpenLoopRun(cfg, WhaleTruth.load(DATA, prefix), run, _estimator_only, None)
+def run_open_loop(trace_dir: Path, prefix: str, seed: int, run: int, noise_deg: float) -> dict[str, Any]:
+    """One open-loop run (its record, as `rendezvous simulate` writes runs) at acoustic noise ``noise_deg``."""
+    cfg = StudyConfig(trace_dir, prefix, runs=run + 1, seed=seed, acoustic_noise_deg=noise_deg)
+    r = _OpenLoopRun(cfg, WhaleTruth.load(trace_dir, prefix), run, _estimator_only, None)
     try:
         r.report_fluke_up()
         t = r.start_t
@@ -79,10 +79,15 @@ def _one(job: tuple[str, int, int, float]) -> tuple[str, int, float, list[float 
             r.step(t, 1.0)
     finally:
         r.uav.close()
-    return prefix, run, noise, r.record()["min_error_by_surfacing_m"]
+    return r.record()
 
 
-def _summary(pairs: list[tuple[float, float]]) -> dict[str, Any]:
+def _one(job: tuple[str, int, int, float]) -> tuple[str, int, float, list[float | None]]:
+    prefix, seed, run, noise = job
+    return prefix, run, noise, run_open_loop(DATA, prefix, seed, run, noise)["min_error_by_surfacing_m"]
+
+
+def summary(pairs: list[tuple[float, float]]) -> dict[str, Any]:
     """Mean of each side, the ratio of the means, and the paired difference's mean and standard error."""
     a = [p[0] for p in pairs]
     b = [p[1] for p in pairs]
@@ -123,7 +128,7 @@ def main() -> None:
                 for x, y in zip(by[(n, run, ref)], by[(n, run, z)], strict=True):
                     if x is not None and y is not None:
                         pairs.append((x, y))
-        cells[f"{z:g}"] = _summary(pairs)
+        cells[f"{z:g}"] = summary(pairs)
     write_result(
         "noise_paired",
         {
