@@ -11,7 +11,7 @@ unit normal draws) is then the same at every noise level, which only scales the 
 seeded the same. Each surfacing's minimum localisation error (the
 noise study's metric) is compared between noise levels surfacing by surfacing.
 
-Writes bench/results/noise_paired.json. Usage: .venv/bin/python bench/bench_noise_paired.py [--runs N] [--seed S]
+Writes bench/results/noise_paired.json. Usage: .venv/bin/python bench/bench_noise_paired.py [--runs N] [--seeds 0,1]
 """
 
 from __future__ import annotations
@@ -82,9 +82,9 @@ def run_open_loop(trace_dir: Path, prefix: str, seed: int, run: int, noise_deg: 
     return r.record()
 
 
-def _one(job: tuple[str, int, int, float]) -> tuple[str, int, float, list[float | None]]:
+def _one(job: tuple[str, int, int, float]) -> tuple[str, int, int, float, list[float | None]]:
     prefix, seed, run, noise = job
-    return prefix, run, noise, run_open_loop(DATA, prefix, seed, run, noise)["min_error_by_surfacing_m"]
+    return prefix, seed, run, noise, run_open_loop(DATA, prefix, seed, run, noise)["min_error_by_surfacing_m"]
 
 
 def summary(pairs: list[tuple[float, float]]) -> dict[str, Any]:
@@ -110,36 +110,45 @@ def summary(pairs: list[tuple[float, float]]) -> dict[str, Any]:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--runs", type=int, default=6, help="runs per whale-day")
-    ap.add_argument("--seed", type=int, default=0, help="study seed (whale-day k uses seed + 1000 k)")
+    ap.add_argument("--runs", type=int, default=10, help="runs per whale-day and study seed")
+    ap.add_argument("--seeds", default="0,1", help="study seeds, comma-separated (whale-day k uses seed + 1000 k)")
     ap.add_argument("--workers", type=int, default=2)
     args = ap.parse_args()
+    seeds = [int(x) for x in str(args.seeds).split(",") if x.strip()]
     names = trace_names(DATA, None)
-    jobs = [(n, args.seed + 1000 * k, run, z) for k, n in enumerate(names) for run in range(args.runs) for z in NOISES]
+    jobs = [
+        (n, s + 1000 * k, run, z)
+        for s in seeds
+        for k, n in enumerate(names)
+        for run in range(args.runs)
+        for z in NOISES
+    ]
     with ProcessPoolExecutor(args.workers) as pool:
         done = list(pool.map(_one, jobs))
-    by = {(p, run, z): m for p, run, z, m in done}
+    by = {(p, seed, run, z): m for p, seed, run, z, m in done}
     ref = NOISES[0]
     cells: dict[str, Any] = {}
     for z in NOISES[1:]:
         pairs: list[tuple[float, float]] = []
-        for n in names:
-            for run in range(args.runs):
-                for x, y in zip(by[(n, run, ref)], by[(n, run, z)], strict=True):
-                    if x is not None and y is not None:
-                        pairs.append((x, y))
+        for p, seed, run, zz in by:
+            if zz != z:
+                continue
+            for x, y in zip(by[(p, seed, run, ref)], by[(p, seed, run, z)], strict=True):
+                if x is not None and y is not None:
+                    pairs.append((x, y))
         cells[f"{z:g}"] = summary(pairs)
     write_result(
         "noise_paired",
         {
             "method": "open loop, crew steers by the truth, takes no advice, no UAV; same draws at every noise",
             "traces": names,
-            "runs_per_trace": args.runs,
-            "seed": args.seed,
+            "runs_per_trace_and_seed": args.runs,
+            "seeds": seeds,
             "reference_noise_deg": ref,
             "against_reference": cells,
             "per_run": [
-                {"trace": p, "run": run, "noise_deg": z, "min_error_by_surfacing_m": m} for p, run, z, m in done
+                {"trace": p, "seed": seed, "run": run, "noise_deg": z, "min_error_by_surfacing_m": m}
+                for p, seed, run, z, m in done
             ],
         },
     )
