@@ -8,8 +8,8 @@ it would hear) and ignores the estimator's maneuver advice, which depends on the
 scripted turn instead of the advice would be a maneuver the estimator was not told of, which it takes for
 following.) Every random draw of the simulator (start, boat, fluke-up report, click times and counts, the noise's
 unit normal draws) is then the same at every noise level, which only scales the bearing errors, and the estimator is
-seeded the same. Each surfacing's minimum localisation error (the
-noise study's metric) is compared between noise levels surfacing by surfacing.
+seeded the same. Each surfacing's minimum localisation error (the noise study's metric) is compared between noise
+levels surfacing by surfacing.
 
 Writes bench/results/noise_paired.json. Usage: .venv/bin/python bench/bench_noise_paired.py [--runs N] [--seeds 0,1]
 """

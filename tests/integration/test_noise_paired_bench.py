@@ -1,6 +1,6 @@
 """bench/bench_noise_paired.py on the short whale-day fixture (tests/fixtures/dswp_short): the open loop really is
-paired (the same boat track and clicks at every noise, only the bearing errors scaled), the UAV never flies, and the
-summary's arithmetic."""
+paired (the same boat track at every noise, the estimator's errors differing), the UAV never flies, runs are
+deterministic, and the summary's arithmetic."""
 
 from __future__ import annotations
 
