@@ -442,18 +442,18 @@ class Estimator:
         silent, so a group that really surfaced while another started is still a target, with the dive model's prior
         odds of being at the surface (`p_surface`); it keeps its dive clock (a pause, not a new dive, if it clicks
         again). Once it clicks again, a belief started before that click no longer explains a later silence."""
-        return any(o.state.status == "vocal" for o in self._carriers(b))
+        return self._carried(b)[0]
 
-    def _carriers(self, b: Belief) -> list[Belief]:
-        """The beliefs that may carry b's clicks: started after its last click, with b among those they continue."""
+    def _carried(self, b: Belief) -> tuple[bool, float]:
+        """One scan of the beliefs that may carry b's clicks (started after its last click, with b among those they
+        continue): whether one of them clicks (`_silence_explained`), and when b's group was last heard as far as
+        the array knows, its own last click or a later one of theirs. Once those fall silent too, b's silence counts
+        from there: by then the clicks were most likely its own, and a surfacing is judged on the same clock for
+        both."""
         last = b.state.last_match_t
-        return [o for o in self.beliefs if b.key in o.continues and o.created_t > last]
-
-    def _heard_t(self, b: Belief) -> float:
-        """When b's group was last heard, as far as the array knows: its own last click, or a later one of a belief
-        that may carry its clicks. Once those fall silent too, b's silence counts from there: by then the clicks
-        were most likely its own, and a surfacing is judged on the same clock for both."""
-        return max([b.state.last_match_t, *(o.state.last_match_t for o in self._carriers(b))])
+        carriers = [o for o in self.beliefs if b.key in o.continues and o.created_t > last]
+        vocal = any(o.state.status == "vocal" for o in carriers)
+        return vocal, max([last, *(o.state.last_match_t for o in carriers)])
 
     def p_surface(self, b: Belief, t: float) -> float:
         """Probability (0..1) that belief b's group is at the surface at t: 0 while it clicks, 1 once surfaced; for a
@@ -463,8 +463,8 @@ class Estimator:
         s = b.state
         if s.status != "silent":
             return 0.0 if s.status == "vocal" else 1.0
-        heard = self._heard_t(b)
-        silent_for = 0.0 if self._silence_explained(b) else max(t - heard, 0.0)
+        explained, heard = self._carried(b)
+        silent_for = 0.0 if explained else max(t - heard, 0.0)
         return float(self.dive.p_surfacing(silent_for, heard - s.vocal_since_t))
 
     def _publish(self, b: Belief, t: float) -> Emitted:
@@ -708,8 +708,9 @@ class Estimator:
                 continue
             self._predict(b, t)
             before = b.state.status
-            if not (b.state.status == "silent" and self._silence_explained(b)):
-                on_time(b.state, t, self.p.delta_silent_s, self.dive, self.p.surfacing_probability, self._heard_t(b))
+            explained, heard = self._carried(b)
+            if not (b.state.status == "silent" and explained):
+                on_time(b.state, t, self.p.delta_silent_s, self.dive, self.p.surfacing_probability, heard)
             if b.id is not None and b.state.status != before:
                 out.append(self._status_event(b, before, t, "silence"))
             keep.append(b)
