@@ -198,3 +198,11 @@ def test_rtl_lands_on_a_boat_whose_home_updates_in_steps() -> None:
     assert not v.airborne
     assert math.hypot(v.state.pos.x - v.state.home.x, v.state.pos.y - v.state.home.y) <= 2.5, "landed on the deck"
     assert climbed <= 0.01, "never climbed back after the final descent began"
+
+
+def test_local_frame_round_trips_across_the_antimeridian() -> None:
+    v = SimVehicle(VehicleConfig(personality="arducopter", home_lat=-16.8, home_lon=179.9995))
+    lat, lon = v.to_global(200.0, 50.0)
+    assert -180.0 <= lon < -179.99  # 200 m east of 179.9995 deg is over the line
+    x, y = v.to_local(lat, lon)
+    assert (x, y) == pytest.approx((200.0, 50.0), abs=1e-6)

@@ -6,7 +6,16 @@ import numpy as np
 import pytest
 from geographiclib.geodesic import Geodesic
 
-from rendezvous.core.geo import LocalFrame, bearing_between, bearing_deg, destination, haversine_m, range_between
+from rendezvous.core.geo import (
+    LocalFrame,
+    bearing_between,
+    bearing_deg,
+    destination,
+    haversine_m,
+    lon_delta_deg,
+    range_between,
+    wrap_lon_deg,
+)
 
 ORIGIN = (-61.41, 15.27)  # Dominica, where the shared traces were recorded
 
@@ -50,3 +59,13 @@ def test_vectorised_shapes() -> None:
 def test_haversine_close_to_geodesic() -> None:
     d = haversine_m(-61.41, 15.27, -61.45, 15.31)
     assert float(d) == pytest.approx(Geodesic.WGS84.Inverse(15.27, -61.41, 15.31, -61.45)["s12"], rel=5e-3)
+
+
+def test_longitude_differences_take_the_short_way_across_the_antimeridian() -> None:
+    assert lon_delta_deg(-179.9, 179.9) == pytest.approx(0.2)
+    assert lon_delta_deg(179.9, -179.9) == pytest.approx(-0.2)
+    assert lon_delta_deg(-61.4, -61.5) == pytest.approx(0.1)
+    assert lon_delta_deg(0.0, 180.0) == -180.0  # half way round: the interval is [-180, 180)
+    w = wrap_lon_deg(np.array([-61.523057859054546, 180.0, 180.25, -180.5, 540.0]))
+    assert w[0] == -61.523057859054546  # exact when already inside
+    assert w[1:] == pytest.approx([-180.0, -179.75, 179.5, -180.0])

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import pytest
 
@@ -117,3 +118,19 @@ def test_takeoff_needs_a_minimal_flight() -> None:
     assert not verdict.allowed and verdict.reason.startswith("battery too low for a minimal flight: 200 s left")
     assert safety.check("takeoff", Target(alt_m=20.0), uav(202.0, airborne=False, alt=0.0), BOAT, LIMITS).allowed
     assert safety.check("takeoff", Target(alt_m=20.0), uav(900.0), BOAT, LIMITS).reason == "already airborne"
+
+
+def test_a_flight_across_the_antimeridian_is_judged_as_anywhere_else() -> None:
+    """Boat 300 m west of 180 deg, target 700 m east of it: the same 1000 m go-to as off Dominica."""
+    lat = -16.8
+    k = math.degrees(1.0 / (safety.EARTH_R * math.cos(math.radians(lat))))
+    boat = BoatState(lat=lat, lon=180.0 - 300.0 * k)
+    drone = replace(uav(600.0), lat=boat.lat, lon=boat.lon)
+    across = Target(lat=lat, lon=-180.0 + 700.0 * k, alt_m=10.0)
+    here = Target(lat=lat, lon=boat.lon - 1000.0 * k, alt_m=10.0)  # the same distance, due west, not across
+    assert safety.to_enu(across.lat, across.lon, boat.lat, boat.lon)[0] == pytest.approx(1000.0, abs=0.01)
+    t_across = safety.mission_time_s(across, drone, boat, LIMITS)
+    assert t_across == pytest.approx(safety.mission_time_s(here, drone, boat, LIMITS), abs=1e-6)
+    assert safety.check("goto", across, drone, boat, LIMITS).allowed
+    area = OperatingArea(centre_lat=lat, centre_lon=-180.0 + 100.0 * k, radius_m=1500.0)
+    assert safety.check("goto", across, drone, boat, Limits(area=area)).allowed

@@ -49,6 +49,17 @@ def test_missing_or_short_traces_are_input_errors(tmp_path: Path, shared_data: P
         w.study_windows()
 
 
+def test_truth_interpolates_across_the_antimeridian(tmp_path: Path) -> None:
+    """A whale swimming east over 180 deg: between two fixes either side, the position is between them."""
+    (tmp_path / "fground_truth.csv").write_text("0,179.9999,-16.8,,,\n1,-179.9999,-16.8,,,\n2,-179.9997,-16.8,,,\n")
+    (tmp_path / "fsurface_interval.csv").write_text("-10,0,None\n")
+    w = WhaleTruth.load(tmp_path, "f")
+    lon, lat = w.position(np.array([0.0, 0.25, 0.5, 0.75, 1.0, 1.5]))
+    assert lon == pytest.approx([179.9999, 179.99995, -180.0, -179.99995, -179.9999, -179.9998])
+    assert float(lat[2]) == pytest.approx(-16.8)
+    assert float(w.position(1.0)[0]) == pytest.approx(-179.9999, abs=1e-9)  # a fix is returned as read
+
+
 # ---------------------------------------------------------------- UAV
 
 

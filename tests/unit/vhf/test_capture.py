@@ -75,3 +75,14 @@ def test_streaming_decimator_matches_one_shot_and_keeps_relative_phase() -> None
     b1 = np.concatenate([c[0] for c in chunks])
     assert np.allclose(a1, b1)
     assert np.allclose(np.angle(a2 * np.conj(a1)), 0.7)
+
+
+def test_mean_receiver_position_across_the_antimeridian() -> None:
+    from rendezvous.core.vhf.capture import GpsTrack, mean_position
+
+    gps = GpsTrack(t=np.arange(4.0), lat=np.full(4, -16.8), lon=np.array([179.9998, 179.9999, -179.9999, -179.9998]))
+    lat, lon = mean_position(gps, 0.0, 3.0)
+    assert lat == pytest.approx(-16.8) and lon is not None and abs(abs(lon) - 180.0) < 1e-9
+    lat, lon = mean_position(gps, 2.0, 3.0)
+    assert lon == pytest.approx(-179.99985)
+    assert mean_position(gps, 10.0, 11.0) == (None, None)

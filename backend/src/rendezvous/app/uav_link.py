@@ -17,6 +17,7 @@ from typing import Any
 
 from rendezvous.adapters.mavlink.bridge import MavlinkBridge
 from rendezvous.contracts.events import OperatorAction
+from rendezvous.core.geo import lon_delta_deg
 
 
 def open_bridge(runtime: Any) -> MavlinkBridge | None:
@@ -70,7 +71,7 @@ class HomeFollower:
         if self._last is None:
             return True
         la, lo, t = self._last
-        moved = math.hypot((lat - la) * 111_320.0, (lon - lo) * 111_320.0 * math.cos(math.radians(lat)))
+        moved = math.hypot((lat - la) * 111_320.0, lon_delta_deg(lon, lo) * 111_320.0 * math.cos(math.radians(lat)))
         return moved >= self.min_move_m or now - t >= self.max_age_s
 
     def _run(self) -> None:

@@ -97,6 +97,18 @@ class LocalFrame:
         return _geodetic(xyz)
 
 
+def lon_delta_deg(lon: float, lon0: float) -> float:
+    """lon - lon0 in degrees, wrapped into [-180, 180): the short way round, also across the antimeridian."""
+    d = lon - lon0
+    return d if -180.0 <= d < 180.0 else (d + 180.0) % 360.0 - 180.0
+
+
+def wrap_lon_deg(lon: ArrayLike) -> FloatArray:
+    """Longitudes (degrees) wrapped into [-180, 180); values already inside are returned exactly."""
+    a = np.asarray(lon, dtype=np.float64)
+    return np.where((a < -180.0) | (a >= 180.0), (a + 180.0) % 360.0 - 180.0, a)
+
+
 def bearing_deg(east: ArrayLike, north: ArrayLike) -> FloatArray:
     """Compass bearing (0..360, clockwise from north) of the ENU vector (east, north)."""
     b = np.degrees(np.arctan2(np.asarray(east, dtype=np.float64), np.asarray(north, dtype=np.float64)))

@@ -19,6 +19,8 @@ import math
 from dataclasses import dataclass, field
 from typing import Literal
 
+from rendezvous.core.geo import lon_delta_deg
+
 EARTH_R = 6378137.0
 Kind = Literal["takeoff", "goto", "orbit", "rtl", "land", "stop"]
 ALWAYS_ALLOWED = ("rtl", "land", "stop")
@@ -94,9 +96,9 @@ class Verdict:
 
 
 def to_enu(lat: float, lon: float, lat0: float, lon0: float) -> tuple[float, float]:
-    """(east, north) metres of (lat, lon) from (lat0, lon0), flat earth."""
+    """(east, north) metres of (lat, lon) from (lat0, lon0), flat earth (the short way across the antimeridian)."""
     north = math.radians(lat - lat0) * EARTH_R
-    east = math.radians(lon - lon0) * EARTH_R * math.cos(math.radians(lat0))
+    east = math.radians(lon_delta_deg(lon, lon0)) * EARTH_R * math.cos(math.radians(lat0))
     return east, north
 
 

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 from typing import Literal
 
 from rendezvous.adapters.mavlink import modes
+from rendezvous.core.geo import lon_delta_deg, wrap_lon_deg
 
 EARTH_R = 6378137.0
 Personality = Literal["arducopter", "px4"]
@@ -107,13 +108,13 @@ class SimVehicle:
     def to_local(self, lat: float, lon: float) -> tuple[float, float]:
         """WGS84 degrees to local ENU metres (flat earth about the sim origin)."""
         y = math.radians(lat - self.lat0) * EARTH_R
-        x = math.radians(lon - self.lon0) * EARTH_R * math.cos(math.radians(self.lat0))
+        x = math.radians(lon_delta_deg(lon, self.lon0)) * EARTH_R * math.cos(math.radians(self.lat0))
         return x, y
 
     def to_global(self, x: float, y: float) -> tuple[float, float]:
         """Local ENU metres to WGS84 degrees."""
         lat = self.lat0 + math.degrees(y / EARTH_R)
-        lon = self.lon0 + math.degrees(x / (EARTH_R * math.cos(math.radians(self.lat0))))
+        lon = float(wrap_lon_deg(self.lon0 + math.degrees(x / (EARTH_R * math.cos(math.radians(self.lat0))))))
         return lat, lon
 
     def mode_number(self, name: str) -> int:

@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
+from rendezvous.core.geo import wrap_lon_deg
 from rendezvous.errors import InputError
 
 FloatArray = NDArray[np.float64]
@@ -89,6 +90,7 @@ class WhaleTruth:
     silence: FloatArray
     _surface: tuple[tuple[float, float], ...] = field(default=(), init=False, repr=False, compare=False)
     _silence: tuple[tuple[float, float], ...] = field(default=(), init=False, repr=False, compare=False)
+    _lon_unwrapped: FloatArray = field(default_factory=lambda: np.zeros(0), init=False, repr=False, compare=False)
 
     @classmethod
     def load(cls, trace_dir: Path, prefix: str) -> WhaleTruth:
@@ -105,8 +107,9 @@ class WhaleTruth:
         return cls(t, lon, lat, surface, silence)
 
     def position(self, t: float | FloatArray) -> tuple[FloatArray, FloatArray]:
-        """(lon, lat) at trace time t, linearly interpolated, held at the ends."""
-        return np.asarray(np.interp(t, self.t, self.lon)), np.asarray(np.interp(t, self.t, self.lat))
+        """(lon, lat) at trace time t, linearly interpolated, held at the ends. Longitude is interpolated along
+        the track (unwrapped), so a step across the antimeridian stays short; it is returned in [-180, 180)."""
+        return wrap_lon_deg(np.interp(t, self.t, self._lon_unwrapped)), np.asarray(np.interp(t, self.t, self.lat))
 
     def at_surface(self, t: float) -> bool:
         """Whether the whale is at the surface at t (inside a closed surface interval)."""
@@ -120,6 +123,7 @@ class WhaleTruth:
         # plain tuples: interval tests run every simulated second, faster in Python than through numpy
         object.__setattr__(self, "_surface", tuple((float(a), float(b)) for a, b in self.surface))
         object.__setattr__(self, "_silence", tuple((float(a), float(b)) for a, b in self.silence))
+        object.__setattr__(self, "_lon_unwrapped", np.unwrap(self.lon, period=360.0))
 
     def study_windows(self, first: int = 0) -> tuple[float, float, float]:
         """(first surfacing end, third surfacing end, third surfacing start) for surfacings first..first+2."""

@@ -21,6 +21,7 @@ from typing import TYPE_CHECKING
 
 from rendezvous.adapters.mavlink.client_protocol import AckResult, StepCallback
 from rendezvous.adapters.mavlink.client_state import VehicleView
+from rendezvous.core.geo import lon_delta_deg
 
 if TYPE_CHECKING:
     from rendezvous.adapters.mavlink.client import GroundStation
@@ -214,7 +215,7 @@ def check_circle_arrival(gs: GroundStation) -> None:
     if view.lat is None or view.lon is None or view.alt_m is None:
         return
     dn = math.radians(view.lat - lat) * EARTH_R
-    de = math.radians(view.lon - lon) * EARTH_R * math.cos(math.radians(lat))
+    de = math.radians(lon_delta_deg(view.lon, lon)) * EARTH_R * math.cos(math.radians(lat))
     if math.hypot(dn, de) <= ARRIVED_M and abs(view.alt_m - alt_m) <= ARRIVED_ALT_M:
         gs.pending_circle = None
 

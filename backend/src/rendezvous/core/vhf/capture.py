@@ -11,6 +11,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from rendezvous.core.geo import wrap_lon_deg
 from rendezvous.core.vhf.bearing import Bearing, ComplexArray, bartlett_bearing, wavenumber_baseline
 from rendezvous.core.vhf.heading import (
     Circle,
@@ -98,17 +99,19 @@ class CaptureResult:
 
 
 def mean_position(gps: GpsTrack | None, t0: float, t1: float) -> tuple[float | None, float | None]:
-    """Mean GPS position during [t0, t1] (all fixes when none fall inside)."""
+    """Mean GPS position during [t0, t1], (None, None) without fixes there. Longitudes are averaged about the
+    first, so a capture across the antimeridian averages the short way."""
     if gps is None or gps.t.size == 0:
         return None, None
     m = (gps.t >= t0) & (gps.t <= t1)
     if not np.any(m):
         return None, None
-    return float(np.mean(gps.lat[m])), float(np.mean(gps.lon[m]))
+    lon = gps.lon[m]
+    return float(np.mean(gps.lat[m])), float(wrap_lon_deg(lon[0] + np.mean(wrap_lon_deg(lon - lon[0]))))
 
 
 def _gps_enu(gps: GpsTrack, lat0: float, lon0: float) -> tuple[FloatArray, FloatArray]:
-    east = np.radians(gps.lon - lon0) * EARTH_RADIUS_M * np.cos(np.radians(lat0))
+    east = np.radians(wrap_lon_deg(gps.lon - lon0)) * EARTH_RADIUS_M * np.cos(np.radians(lat0))
     return east, np.radians(gps.lat - lat0) * EARTH_RADIUS_M
 
 
