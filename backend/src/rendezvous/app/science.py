@@ -27,13 +27,17 @@ DECISION_TYPES = (
 
 
 def parse_bbox(text: str) -> BBox:
-    """'minlon,minlat,maxlon,maxlat' in degrees; ValueError with a reason otherwise."""
+    """'minlon,minlat,maxlon,maxlat' in degrees; ValueError with a reason otherwise. A box whose minlon is
+    east of its maxlon crosses the antimeridian (GeoJSON's convention, RFC 7946 section 5.2)."""
     parts = text.split(",")
     if len(parts) != 4:
         raise ValueError("bbox needs four numbers: minlon,minlat,maxlon,maxlat")
-    lo0, la0, lo1, la1 = (float(p) for p in parts)
-    if not (-180 <= lo0 <= lo1 <= 180 and -90 <= la0 <= la1 <= 90):
-        raise ValueError("bbox must satisfy -180<=minlon<=maxlon<=180 and -90<=minlat<=maxlat<=90")
+    try:
+        lo0, la0, lo1, la1 = (float(p) for p in parts)
+    except ValueError:
+        raise ValueError("bbox needs four numbers: minlon,minlat,maxlon,maxlat") from None
+    if not (-180 <= lo0 <= 180 and -180 <= lo1 <= 180 and -90 <= la0 <= la1 <= 90):
+        raise ValueError("bbox must satisfy -180<=minlon,maxlon<=180 and -90<=minlat<=maxlat<=90")
     return lo0, la0, lo1, la1
 
 
@@ -54,7 +58,9 @@ def positions(ev: StoredEvent) -> list[tuple[float, float]]:
 
 
 def in_bbox(ev: StoredEvent, box: BBox) -> bool:
-    return any(box[0] <= lon <= box[2] and box[1] <= lat <= box[3] for lon, lat in positions(ev))
+    """Whether any of the event's positions is inside the box (across the antimeridian when minlon > maxlon)."""
+    w, s, e, n = box
+    return any(s <= lat <= n and (w <= lon <= e if w <= e else lon >= w or lon <= e) for lon, lat in positions(ev))
 
 
 def track(events: Iterable[StoredEvent], kind: str) -> list[list[float]]:

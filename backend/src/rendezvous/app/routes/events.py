@@ -26,7 +26,11 @@ EncQ = Annotated[str | None, Query(max_length=128, description="encounter name")
 TFromQ = Annotated[float | None, Query(allow_inf_nan=False, description="event time >= t_from (s)")]
 TToQ = Annotated[float | None, Query(allow_inf_nan=False, description="event time <= t_to (s)")]
 BBoxQ = Annotated[
-    str | None, Query(max_length=100, description="minlon,minlat,maxlon,maxlat (degrees): events located inside")
+    str | None,
+    Query(
+        max_length=100,
+        description="minlon,minlat,maxlon,maxlat (degrees): events located inside; minlon > maxlon crosses 180 deg",
+    ),
 ]
 
 
