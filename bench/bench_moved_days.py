@@ -1,0 +1,86 @@
+"""Success on whale-days the method was never run on: the 5 shared DSWP days moved (bench/transform_days.py).
+
+Each day is turned, mirrored, carried to another sperm-whale ground (the Azores, Andenes at 69 N, Kaikoura,
+across the antimeridian off Fiji) and shifted in time; its dive schedule and speeds are the real ones. The
+closed-loop study of contracts.md then runs on the moved copies exactly as the success table of
+bench_simulate.py does (5 deg acoustic noise, 200 m radius, success recomputed from the output tracks and the
+moved truth), 2 runs per day and move, 40 runs per flight time. A method fitted by accident to Dominica's
+headings, latitude, time base or longitudes would fall below the floors here.
+
+`--quick`: 1 run per day and move at 5 min only (smoke check). Results: bench/results/moved_days.json.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import tempfile
+from pathlib import Path
+from typing import Any
+
+from bench_simulate import DAYS, DSWP, TARGETS, recompute
+from common import write_result
+from rendezvous.commands.simulate import run_study
+from rendezvous.sim.study_config import StudyConfig
+from rendezvous.sim.whale import WhaleTruth
+from transform_days import MOVES, transform_day
+
+
+def moved_success(days_dir: Path, names: dict[str, list[str]], runs: int, minutes: int) -> dict[str, Any]:
+    """Success at one flight time over every moved day (names: move -> its day prefixes)."""
+    paper, floor, goal = TARGETS[minutes]
+    ok = total = empty = 0
+    per_move: dict[str, int] = {}
+    for m, (move, prefixes) in enumerate(names.items()):
+        per_move[move] = 0
+        for k, prefix in enumerate(prefixes):
+            seed = 5000 + 100 * m + 10 * k
+            out = run_study(StudyConfig(days_dir, prefix, flight_time_min=float(minutes), runs=runs, seed=seed))
+            whale = WhaleTruth.load(days_dir, prefix)
+            hits = [recompute(r, whale, 200.0) for r in out["runs"]]
+            assert hits == [r["success"] for r in out["runs"]], "reported success differs from the tracks"
+            per_move[move] += sum(hits)
+            ok += sum(hits)
+            total += len(hits)
+            empty += sum(1 for r in out["runs"] if r["battery_empty_airborne"])
+    rate = 100.0 * ok / total
+    print(f"{minutes:>2} min: {rate:5.1f} % of {total} (floor {floor}), per move {per_move}, empty {empty}", flush=True)
+    return {
+        "runs": total,
+        "success_pct": round(rate, 1),
+        "per_move_successes": per_move,
+        "runs_per_move": total // len(names),
+        "battery_empty_airborne_runs": empty,
+        "paper_pct": paper,
+        "floor_pct": floor,
+        "goal_pct": goal,
+        "meets_floor": rate >= floor,
+    }
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="1 run per day and move, 5 min only")
+    args = ap.parse_args()
+    runs, minutes = (1, [5]) if args.quick else (2, [5, 10, 15])
+    with tempfile.TemporaryDirectory(prefix="moved_days_") as tmp:
+        days_dir = Path(tmp)
+        names = {mv.name: [transform_day(DSWP, day, days_dir, mv) for day in DAYS] for mv in MOVES}
+        table = {f"{mi}min": moved_success(days_dir, names, runs, mi) for mi in minutes}
+    write_result(
+        "moved_days",
+        {
+            "what": "closed-loop success on the shared DSWP days turned, mirrored, moved and time-shifted",
+            "quick": args.quick,
+            "moves": [vars(mv) for mv in MOVES],
+            "days": DAYS,
+            "runs_per_day_and_move": runs,
+            "acoustic_noise_deg": 5.0,
+            "success": table,
+        },
+    )
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
