@@ -8,8 +8,10 @@ from typing import Any
 from rendezvous.app.pipeline import MemoryLog, Pipeline
 from rendezvous.app.planner_consumer import PlannerConsumer
 from rendezvous.contracts.proposals import Proposal
+from rendezvous.core import safety
 from rendezvous.core.geo import LocalFrame
-from rendezvous.core.planning_types import PlannerParams
+from rendezvous.core.planner import PlanDecision, slack_s
+from rendezvous.core.planning_types import BoatState, PlannerParams, PlanningState, UavState
 
 FRAME = LocalFrame(-61.40, 15.30)
 PARAMS = PlannerParams(n_particles=300, flight_time_s=600.0)
@@ -74,3 +76,36 @@ def test_surfacing_brings_one_valid_takeoff_proposal_per_ttl() -> None:
 
 def test_deterministic_per_seed() -> None:
     assert _feed(3) == _feed(3)
+
+
+def _orbit_need_s(consumer: PlannerConsumer, st: PlanningState, target: tuple[float, float], dwell: float) -> float:
+    """The check point's mission estimate for an orbit of `dwell` s about target, plus reserve and slack."""
+    p = consumer.params
+    (tl, ta), (ul, ua), (bl, ba) = _ll(*target), _ll(st.uav.east, st.uav.north), _ll(st.boat.east, st.boat.north)
+    uav = safety.UavState(ua, ul, st.uav.alt_m, None, st.uav.remaining_s, True, True)
+    boat = safety.BoatState(ba, bl, st.boat.v_east, st.boat.v_north)
+    tgt = safety.Target(ta, tl, p.cruise_alt_m, p.orbit_radius_m, dwell)
+    return safety.mission_time_s(tgt, uav, boat, consumer.limits()) + p.reserve_s + slack_s(p)
+
+
+def test_the_orbit_time_is_the_longest_the_check_point_accepts_with_the_boat_steaming_away() -> None:
+    """A dwell costs more than itself when the boat moves on: at 5 m/s away from a UAV flying 10 m/s, each second
+    of orbit adds a second of pursuit on the way home. The proposed orbit time fits, and 0.2 s more would not."""
+    consumer = PlannerConsumer(PARAMS, seed=0)
+    consumer.frame = FRAME
+    target = (0.0, 800.0)
+    boat = BoatState(0.0, 0.0, 0.0, -5.0)
+    decision = PlanDecision(0.0, "goto", ("g1", 0), target[0], target[1], None, "test", ())
+    for remaining, expect in ((900.0, "full"), (440.0, "part"), (300.0, "none")):
+        st = PlanningState(0.0, (), UavState(0.0, 400.0, True, remaining, alt_m=30.0), boat, 600.0)
+        dwell = consumer._dwell_s(st, decision)
+        if expect == "full":
+            assert dwell == PARAMS.loiter_s
+        elif expect == "none":
+            assert dwell == 0.0 and _orbit_need_s(consumer, st, target, 0.0) > remaining
+        else:
+            assert 0.0 < dwell < PARAMS.loiter_s
+            assert _orbit_need_s(consumer, st, target, dwell) <= remaining
+            assert _orbit_need_s(consumer, st, target, dwell + 0.2) > remaining
+            # the old estimate (battery left minus the no-dwell mission) gave nearly twice the dwell
+            assert remaining - _orbit_need_s(consumer, st, target, 0.0) > 1.8 * dwell

@@ -290,8 +290,10 @@ class PlannerConsumer:
         )
 
     def _dwell_s(self, st: PlanningState, d: PlanDecision) -> float:
-        """Orbit time that the check point will still accept after the flight out and back (s): its own mission
-        estimate (core.safety) for the orbit with no dwell, plus the reserve and the decision slack."""
+        """The longest orbit time, up to `loiter_s`, that the check point will still accept (s, to 0.1 s below):
+        its own mission estimate (core.safety) of the orbit with that dwell, plus the reserve and the decision
+        slack, within the battery left. A dwell costs more than itself, since the boat steams on meanwhile and
+        the way back grows; the estimate grows with the dwell, so the longest dwell is found by bisection."""
         p = self.params
         assert d.east is not None and d.north is not None
         lon, lat = self._lonlat(d.east, d.north)
@@ -301,9 +303,21 @@ class PlannerConsumer:
             ulat, ulon, st.uav.alt_m if st.uav.airborne else 0.0, None, st.uav.remaining_s, True, True
         )
         boat = safety.BoatState(blat, blon, st.boat.v_east, st.boat.v_north)
-        target = safety.Target(lat, lon, p.cruise_alt_m, p.orbit_radius_m, 0.0)
-        need = safety.mission_time_s(target, uav, boat, self.limits()) + p.reserve_s + slack_s(p)
-        return round(max(0.0, min(p.loiter_s, st.uav.remaining_s - need)), 1)
+        limits, budget = self.limits(), st.uav.remaining_s - p.reserve_s - slack_s(p)
+
+        def fits(dwell: float) -> bool:
+            target = safety.Target(lat, lon, p.cruise_alt_m, p.orbit_radius_m, dwell)
+            return safety.mission_time_s(target, uav, boat, limits) <= budget
+
+        if fits(p.loiter_s):
+            return p.loiter_s
+        lo, hi = 0.0, p.loiter_s
+        if not fits(lo):
+            return 0.0
+        while hi - lo > 0.05:
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if fits(mid) else (lo, mid)
+        return math.floor(lo * 10.0) / 10.0
 
     def _lonlat(self, e: float, n: float) -> tuple[float, float]:
         assert self.frame is not None
