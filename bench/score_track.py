@@ -34,7 +34,9 @@ def _dist(lon0: float, lat0: float, lon1: float, lat1: float) -> float:
 def load_truth(trace_dir: Path, prefix: str) -> np.ndarray:
     rows = [r for r in csv.reader((trace_dir / f"{prefix}ground_truth.csv").open()) if r and r[0].strip()]
     a = np.array([[float(r[0]), float(r[1]), float(r[2])] for r in rows])
-    return a[np.argsort(a[:, 0])]
+    a = a[np.argsort(a[:, 0])]
+    a[:, 1] = np.unwrap(a[:, 1], period=360.0)  # interpolation the short way across 180 deg (geodesics take any lon)
+    return a
 
 
 def load_sensor(trace_dir: Path, prefix: str) -> tuple[np.ndarray, float]:
@@ -50,6 +52,7 @@ def load_sensor(trace_dir: Path, prefix: str) -> tuple[np.ndarray, float]:
         if np.isfinite(c1) and np.isfinite(c2):
             first = min(first, t)
     a = np.array(sorted(pos))
+    a[:, 1] = np.unwrap(a[:, 1], period=360.0)
     return a, float(first)
 
 

@@ -1,27 +1,30 @@
-"""Whale-days the method has never seen, made from the shared DSWP days by moves that keep every physical fact.
+"""Traces the method has never seen, made from the shared ones by moves that keep every physical fact.
 
-A transformed day is the same whale on the same dive schedule with its horizontal track turned by `rotate_deg`
-(compass, about its first fix), optionally mirrored east-west first, carried to another place on the globe
-(`lon0`, `lat0`: where the first fix lands) and shifted in time by `shift_s`. Distances, speeds, turning and the
-surface and silence intervals are kept (fluke headings are turned with the track); what changes is everything a
-method could have been fitted to by accident: the compass headings of the whale's travel, its handedness, the
-latitude (metres per degree of longitude: 39 km at Andenes against 107 km at Dominica), a track across the
-antimeridian, and the trace's time base.
+A moved trace is the same whale (or engineered source) and the same boat with every horizontal position turned
+by `rotate_deg` (compass, about the first ground-truth fix), optionally mirrored east-west first, carried to
+another place on the globe (`lon0`, `lat0`: where that fix lands) and shifted in time by `shift_s`. Kept:
+distances, speeds, turning, the surface and silence intervals, and the bearings' errors (fluke headings and
+bearings are turned with the track; kept to 0.15 deg at Andenes, where meridians 5 km apart converge by 0.12
+deg). Changed: everything a method could have been fitted to by accident: the compass headings of travel,
+handedness, the latitude (metres per degree of longitude: 39 km at Andenes against 107 km at Dominica), a track
+across the antimeridian, and the trace's time base.
 
-Only the simulator's truth files are written (ground truth, surface intervals, acoustic silences); the shared
-days' `aoa.csv` and `xy.csv` are synthetic and no study reads them. Pure file-to-file; no randomness.
+Written: ground truth, surface intervals, acoustic silences, the boat GPS track when there is one, and on
+request the bearings (`aoa.csv`: the engineered traces' are real; the DSWP days' are synthetic, unusable and not
+moved). NaN rows and blank cells are kept as written. Pure file-to-file; no randomness.
 """
 
 from __future__ import annotations
 
 import csv
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
+from numpy.typing import ArrayLike
 
-from rendezvous.core.geo import LocalFrame
+from rendezvous.core.geo import FloatArray, LocalFrame, wrap_lon_deg
 from rendezvous.sim.whale import load_track
 
 
@@ -48,57 +51,111 @@ MOVES = (
 )
 
 
-def _heading(text: str, move: Move) -> str:
-    """A fluke-heading cell turned with the track ('None' and blanks kept as they are)."""
-    try:
-        h = float(text)
-    except ValueError:
-        return text
-    if not math.isfinite(h):
-        return text
-    if move.mirror:
-        h = -h
-    return repr((h + move.rotate_deg) % 360.0)
+class _Mover:
+    """The move of one trace: positions about its first ground-truth fix, compass headings, times."""
+
+    def __init__(self, lon0: float, lat0: float, move: Move) -> None:
+        self.move, self.src, self.dst = move, LocalFrame(lon0, lat0), LocalFrame(move.lon0, move.lat0)
+        self.c, self.s = math.cos(math.radians(move.rotate_deg)), math.sin(math.radians(move.rotate_deg))
+
+    def place(self, lon: ArrayLike, lat: ArrayLike) -> tuple[FloatArray, FloatArray]:
+        """WGS84 degrees in, moved WGS84 degrees out (longitude in [-180, 180))."""
+        e, n = self.src.to_enu(lon, lat)
+        if self.move.mirror:
+            e = -e
+        # compass rotation: clockwise seen from above, so north turns towards east
+        lon2, lat2 = self.dst.to_lonlat(e * self.c + n * self.s, -e * self.s + n * self.c)
+        return wrap_lon_deg(lon2), lat2
+
+    def heading(self, h: float) -> float:
+        """A compass heading or bearing (deg) turned with the track, in [0, 360)."""
+        return ((-h if self.move.mirror else h) + self.move.rotate_deg) % 360.0
+
+    def cell(self, text: str, convert: Callable[[float], float]) -> str:
+        """A numeric CSV cell converted; blanks, 'None' and NaN kept as they were written."""
+        try:
+            v = float(text)
+        except ValueError:
+            return text
+        return repr(convert(v)) if math.isfinite(v) else text
+
+    def time(self, t: float) -> float:
+        return t + self.move.shift_s
 
 
-def _intervals(src: Path, dst: Path, move: Move) -> None:
+def _rewrite(src: Path, dst: Path, row: Callable[[list[str]], list[str]], header: bool = False) -> None:
     with src.open(newline="") as fh:
         rows = list(csv.reader(fh))
-    out = []
-    for row in rows:
-        cells = list(row)
-        for k in (0, 1):
-            if k < len(cells):
-                try:
-                    cells[k] = repr(float(cells[k]) + move.shift_s)
-                except ValueError:
-                    pass
-        if len(cells) > 2:
-            cells[2] = _heading(cells[2], move)
-        out.append(cells)
+    out = rows[:1] if header else []
+    out += [row(list(r)) if r else r for r in rows[1 if header else 0 :]]
     with dst.open("w", newline="") as fh:
         csv.writer(fh).writerows(out)
 
 
-def transform_day(src_dir: Path, prefix: str, dst_dir: Path, move: Move) -> str:
-    """Write the moved copy of day `prefix` into dst_dir; returns its prefix (`<move>_<prefix>`)."""
+def _intervals(src: Path, dst: Path, mv: _Mover) -> None:
+    """(start_s, end_s, fluke heading or None) rows."""
+
+    def row(r: list[str]) -> list[str]:
+        r[:2] = [mv.cell(x, mv.time) for x in r[:2]]
+        if len(r) > 2:
+            r[2] = mv.cell(r[2], mv.heading)
+        return r
+
+    _rewrite(src, dst, row)
+
+
+def _aoa(src: Path, dst: Path, mv: _Mover) -> None:
+    """t, sensor_lon, sensor_lat, aoa, cand1, cand2, std_deg, sensor_type. Acoustic angles are compass; the
+    engineered traces' VHF angles are counter-clockwise from east (compass = 90 - value), turned the same way."""
+
+    def vhf(v: float) -> float:
+        return 90.0 - mv.heading(90.0 - v)
+
+    def row(r: list[str]) -> list[str]:
+        if len(r) < 8:
+            return r
+        r[:3] = _positions_row(r[:3], mv)
+        turn = vhf if r[7].strip().lower() == "vhf" else mv.heading
+        r[3:6] = [mv.cell(x, turn) for x in r[3:6]]
+        return r
+
+    _rewrite(src, dst, row)
+
+
+def _positions_row(r: list[str], mv: _Mover) -> list[str]:
+    try:
+        t, lon, lat = float(r[0]), float(r[1]), float(r[2])
+    except (ValueError, IndexError):
+        return r
+    if math.isfinite(lon) and math.isfinite(lat):
+        lo, la = mv.place(lon, lat)
+        r[1], r[2] = repr(float(lo)), repr(float(la))
+    r[0] = repr(mv.time(t))
+    return r
+
+
+def transform_day(src_dir: Path, prefix: str, dst_dir: Path, move: Move, with_aoa: bool = False) -> str:
+    """Write the moved copy of trace `prefix` into dst_dir; returns its prefix (`<move>_<prefix>`).
+
+    Always: ground truth, surface intervals, acoustic silences; the boat's GPS track (`interpolated_c1_trace`)
+    when there is one. `with_aoa`: the bearings too (the engineered traces' real ones; the DSWP days' are
+    synthetic and not moved)."""
     t, lon, lat = load_track(src_dir / f"{prefix}ground_truth.csv")
-    e, n = LocalFrame(float(lon[0]), float(lat[0])).to_enu(lon, lat)
-    if move.mirror:
-        e = -e
-    a = math.radians(move.rotate_deg)  # compass: clockwise seen from above, so east turns towards south
-    e2 = e * math.cos(a) + n * math.sin(a)
-    n2 = -e * math.sin(a) + n * math.cos(a)
-    lon2, lat2 = LocalFrame(move.lon0, move.lat0).to_lonlat(e2, n2)
-    lon2 = (np.asarray(lon2) + 180.0) % 360.0 - 180.0
+    mv = _Mover(float(lon[0]), float(lat[0]), move)
     name = f"{move.name}_{prefix}"
     dst_dir.mkdir(parents=True, exist_ok=True)
+    lon2, lat2 = mv.place(lon, lat)
     with (dst_dir / f"{name}ground_truth.csv").open("w", newline="") as fh:
         w = csv.writer(fh)
-        for ti, lo, la in zip(t + move.shift_s, lon2, lat2, strict=True):
-            w.writerow([repr(float(ti)), repr(float(lo)), repr(float(la)), "", "", ""])
+        for ti, lo, la in zip(t, lon2, lat2, strict=True):
+            w.writerow([repr(mv.time(float(ti))), repr(float(lo)), repr(float(la)), "", "", ""])
     for kind in ("surface_interval", "acoustic_end_start"):
         src = src_dir / f"{prefix}{kind}.csv"
         if src.is_file():
-            _intervals(src, dst_dir / f"{name}{kind}.csv", move)
+            _intervals(src, dst_dir / f"{name}{kind}.csv", mv)
+    gps = src_dir / f"{prefix}interpolated_c1_trace.csv"
+    if gps.is_file():
+        _rewrite(gps, dst_dir / f"{name}interpolated_c1_trace.csv", lambda r: _positions_row(r, mv), header=True)
+    if with_aoa:
+        _aoa(src_dir / f"{prefix}aoa.csv", dst_dir / f"{name}aoa.csv", mv)
     return name

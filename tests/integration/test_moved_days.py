@@ -4,6 +4,7 @@ study runs on it with the success it reports recomputable from its tracks and th
 
 from __future__ import annotations
 
+import csv
 import math
 import re
 from dataclasses import replace
@@ -71,3 +72,34 @@ def test_the_fiji_day_crosses_the_antimeridian_and_the_study_runs_on_it(tmp_path
     sim = bench_module.load("bench_simulate")
     assert sim.recompute(run, w, 200.0) == run["success"]
     assert run["flights"] >= 1 and not run["battery_empty_airborne"]
+
+
+def _bearing_errors(trace_dir: Path, prefix: str) -> tuple[list[float], int]:
+    """Per valid bearing row: its error against the truth (deg; acoustic: the nearer of the mirror pair; VHF:
+    counter-clockwise from east, as the engineered traces write it), and the number of rows without a bearing."""
+    truth = np.array([[float(x) for x in r[:3]] for r in csv.reader((trace_dir / f"{prefix}ground_truth.csv").open())])
+    lon_u = np.unwrap(truth[:, 1], period=360.0)
+    errs, blank = [], 0
+    for r in csv.reader((trace_dir / f"{prefix}aoa.csv").open()):
+        t, lon, lat = float(r[0]), float(r[1]), float(r[2])
+        c1, c2 = (float(x) if x.strip() else math.nan for x in r[4:6])
+        if not (math.isfinite(c1) and math.isfinite(c2) and math.isfinite(lon)):
+            blank += 1
+            continue
+        az = G.Inverse(lat, lon, np.interp(t, truth[:, 0], truth[:, 2]), np.interp(t, truth[:, 0], lon_u))["azi1"]
+        offs = [abs((b - az + 180.0) % 360.0 - 180.0) for b in ((90.0 - c1,) if r[7] == "vhf" else (c1, c2))]
+        errs.append(min(offs))
+    return errs, blank
+
+
+@pytest.mark.parametrize("index", [1, 3])  # Andenes mirrored, Fiji across the antimeridian
+def test_a_moved_engineered_trace_keeps_its_bearing_errors(shared_data: Path, tmp_path: Path, index: int) -> None:
+    tf = bench_module.load("transform_days")
+    src = shared_data / "traces" / "engineered-whale-2023-11"
+    name = tf.transform_day(src, "2023-11-21_trace0", tmp_path, tf.MOVES[index], with_aoa=True)
+    before, blank_before = _bearing_errors(src, "2023-11-21_trace0")
+    after, blank_after = _bearing_errors(tmp_path, name)
+    assert blank_after == blank_before > 0 and len(after) == len(before) > 3000
+    # the same errors, to the meridians' convergence over the VHF ranges at 69 N
+    assert np.max(np.abs(np.subtract(after, before))) < 0.15
+    assert (tmp_path / f"{name}interpolated_c1_trace.csv").read_text().startswith("interpolated_c1_times,")
