@@ -123,7 +123,8 @@ def main() -> int:
     write_result(
         "moved_days",
         {
-            "what": "closed-loop success on the shared DSWP days turned, mirrored, moved and time-shifted",
+            "what": "the shared traces turned, mirrored, moved and time-shifted: closed-loop success on the DSWP days, "
+            "rendezvous track on the engineered-whale traces",
             "quick": args.quick,
             "moves": [vars(mv) for mv in MOVES],
             "days": DAYS,
