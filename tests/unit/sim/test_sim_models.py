@@ -57,7 +57,7 @@ def test_truth_interpolates_across_the_antimeridian(tmp_path: Path) -> None:
     lon, lat = w.position(np.array([0.0, 0.25, 0.5, 0.75, 1.0, 1.5]))
     assert lon == pytest.approx([179.9999, 179.99995, -180.0, -179.99995, -179.9999, -179.9998])
     assert float(lat[2]) == pytest.approx(-16.8)
-    assert float(w.position(1.0)[0]) == pytest.approx(-179.9999, abs=1e-9)  # a fix is returned as read
+    assert float(w.position(1.0)[0]) == pytest.approx(-179.9999, abs=1e-9)  # a fix comes back as read, to 1e-9 deg
 
 
 # ---------------------------------------------------------------- UAV
