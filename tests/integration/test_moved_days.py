@@ -41,7 +41,7 @@ def test_a_moved_day_keeps_distances_and_schedule_and_turns_headings(tmp_path: P
     assert np.array_equal(dst.t, src.t + move.shift_s)
     assert np.array_equal(dst.surface, src.surface + move.shift_s)
     assert np.array_equal(dst.silence, src.silence + move.shift_s)
-    assert np.max(np.abs(np.subtract(_steps_m(dst), _steps_m(src)))) < 0.01  # metres: 1 cm on 97 s steps
+    assert np.max(np.abs(np.subtract(_steps_m(dst), _steps_m(src)))) < 0.01  # metres: 1 cm, every 97th 1 s step
     assert float(dst.lat[0]) == pytest.approx(move.lat0, abs=1e-9)
     assert math.cos(math.radians(float(dst.lon[0]) - move.lon0)) == pytest.approx(1.0, abs=1e-12)
     want = ((-1.0 if move.mirror else 1.0) * _travel_azimuth(src) + move.rotate_deg) % 360.0
