@@ -26,6 +26,7 @@ from typing import Any
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+from bench_simulate import DSWP
 from common import write_result
 from rendezvous.app.pipeline_types import Consumer
 from rendezvous.commands.noise_study import trace_names
@@ -33,7 +34,7 @@ from rendezvous.sim.study import _Run
 from rendezvous.sim.study_config import StudyConfig
 from rendezvous.sim.whale import WhaleTruth
 
-DATA = Path(__file__).resolve().parents[2] / "shared" / "data" / "traces" / "dswp"
+DATA = DSWP
 NOISES = (0.1, 5.0, 10.0, 15.0)
 
 
@@ -54,15 +55,10 @@ class _OpenLoopRun(_Run):
         w = self.w_enu(t)
         if self.whale.vocal(t):
             self.last_vocal_t = t
-        rng_m = max(math.hypot(w[0] - self.array.east, w[1] - self.array.north), 1.0)
+        level = self.array.cfg.level_db(math.hypot(w[0] - self.array.east, w[1] - self.array.north))
         lon, lat = self.lonlat(w)
-        level = self.array.cfg.source_level_db - 20.0 * math.log10(rng_m)
-        heard = t if self.whale.vocal(t) else self.last_vocal_t
-        self.console.snapshot = {
-            "beliefs": [
-                {"candidates": [{"lon": lon, "lat": lat, "weight": 1.0}], "last_match_t": heard, "amplitude_db": level}
-            ]
-        }
+        belief = {"candidates": [{"lon": lon, "lat": lat, "weight": 1.0}], "last_match_t": self.last_vocal_t}
+        self.console.snapshot = {"beliefs": [belief | {"amplitude_db": level}]}
         self.console.advice = None
         super().step(t, dt)
 

@@ -9,9 +9,10 @@ deg). Changed: everything a method could have been fitted to by accident: the co
 handedness, the latitude (metres per degree of longitude: 39 km at Andenes against 107 km at Dominica), a track
 across the antimeridian, and the trace's time base.
 
-Written: ground truth, surface intervals, acoustic silences, the boat GPS track when there is one, and on
-request the bearings (`aoa.csv`: the engineered traces' are real; the DSWP days' are synthetic, unusable and not
-moved). NaN rows and blank cells are kept as written. Pure file-to-file; no randomness.
+Written: ground truth (its valid rows as `load_track` reads them: sorted, t, lon, lat), surface intervals, acoustic
+silences, the boat GPS track when there is one, and on request the bearings (`aoa.csv`: the engineered traces' are
+real; the DSWP days' are synthetic, unusable and not moved). In all but the ground truth, NaN rows and blank cells
+are kept as written. Pure file-to-file; no randomness.
 """
 
 from __future__ import annotations

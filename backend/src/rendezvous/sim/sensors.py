@@ -33,6 +33,10 @@ class ArrayConfig:
     max_range_m: float = 6000.0
     axis_span_m: float = 10.0
 
+    def level_db(self, range_m: float) -> float:
+        """Received level (dB) of a click from range_m metres: spherical spreading, 20 log10(range), from 1 m."""
+        return self.source_level_db - 20.0 * math.log10(max(range_m, 1.0))
+
 
 def _compass(dx: float, dy: float) -> float:
     return math.degrees(math.atan2(dx, dy)) % 360.0
@@ -108,8 +112,7 @@ class TowedArray:
         for _ in range(n):
             true_angle = _reflect_0_180(_compass(dx, dy) - self.heading_deg)
             angle = _reflect_0_180(true_angle + rng.normal(0.0, self.cfg.noise_deg))
-            level = self.cfg.source_level_db - 20.0 * math.log10(max(rng_m, 1.0))
-            level += rng.normal(0.0, self.cfg.level_noise_db)
+            level = self.cfg.level_db(rng_m) + rng.normal(0.0, self.cfg.level_noise_db)
             self.pending.append(
                 {
                     "t": round(t - dt * float(rng.random()), 3),
