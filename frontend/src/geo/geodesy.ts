@@ -14,6 +14,16 @@ export function destination(lat: number, lon: number, bearingDeg: number, distM:
   return [p2 / D2R, ((l2 / D2R + 540) % 360) - 180];
 }
 
+/** `lon` wrapped into [-180, 180) degrees. */
+export function wrapLon(lon: number): number {
+  return lon - 360 * Math.floor((lon + 180) / 360);
+}
+
+/** The copy lon + 360 k in [ref - 180, ref + 180): the one nearest the longitude `ref` (degrees, any real). */
+export function nearLon(lon: number, ref: number): number {
+  return ref + wrapLon(lon - ref);
+}
+
 /** Great-circle distance in metres. */
 export function distanceM(lat1: number, lon1: number, lat2: number, lon2: number): number {
   const dp = (lat2 - lat1) * D2R;

@@ -11,6 +11,11 @@ export interface RenderContext {
   stale: Staleness;
   map: L.Map;
   palette: Palette;
+  /** where to draw a WGS84 position on the map's plane (lon_frame.ts): [lat, the copy of lon nearest the view] */
+  ll: (lat: number, lon: number) => L.LatLngTuple;
+  /** the map's reference longitude (frame degrees); `ll` changes only when it does, so it belongs in every cache
+   * of drawn positions */
+  refLon: number;
 }
 
 export interface MapLayer {

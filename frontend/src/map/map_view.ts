@@ -20,6 +20,7 @@ import { RangeRingsLayer } from "./layers/range_rings";
 import { ReachLayer } from "./layers/reach";
 import { TargetsLayer } from "./layers/targets";
 import { UavLayer, UavTrackLayer } from "./layers/uav";
+import { anchorRef, nearLon, wrapLon } from "./lon_frame";
 import type { ConfirmSpec } from "../control/confirm";
 import type { Belief, Candidate } from "../state/types";
 
@@ -48,12 +49,15 @@ export class MapView {
   private lastNow: number | null = null;
   private centredOnBoat = false;
   private userMoved = false;
+  /** the reference longitude of lon_frame.ts (frame degrees) */
+  private refLon: number;
   onRendered: ((layers: MapLayer[]) => void) | null = null;
 
   constructor(el: HTMLElement, private readonly o: MapViewOptions) {
     this.map = L.map(el, { zoomControl: true, attributionControl: false, preferCanvas: true, minZoom: 2, maxZoom: 17,
       worldCopyJump: false, zoomSnap: 0.5, tapTolerance: 20 });
     this.map.fitBounds(o.initialBounds);
+    this.refLon = this.map.getCenter().lng;
     L.control.attribution({ prefix: "Leaflet" }).addAttribution("Coast: GSHHG · Land: Natural Earth").addTo(this.map);
     L.control.scale({ imperial: false, maxWidth: 160 }).addTo(this.map);
     this.map.createPane("basemap").style.zIndex = "250";
@@ -82,7 +86,8 @@ export class MapView {
       new BoatLayer(),
       new UavLayer(o.nowMs ?? (() => performance.now())),
     ];
-    this.map.on("click", (e: L.LeafletMouseEvent) => o.onMapClick?.(e.latlng.lat, e.latlng.lng));
+    // the plane's longitude may be any copy (east of 180 deg: 180.2); the crew's pick is the WGS84 one
+    this.map.on("click", (e: L.LeafletMouseEvent) => o.onMapClick?.(e.latlng.lat, wrapLon(e.latlng.lng)));
     this.map.on("dragstart", () => { this.userMoved = true; });
     this.map.on("moveend zoomend", () => this.redraw());
   }
@@ -107,7 +112,7 @@ export class MapView {
 
   /** Page coordinates (CSS px) of a position: used by the browser tests to tap a candidate. */
   toPage(lat: number, lon: number): { x: number; y: number } {
-    const p = this.map.latLngToContainerPoint([lat, lon]);
+    const p = this.map.latLngToContainerPoint(this.ll(lat, lon));
     const r = this.map.getContainer().getBoundingClientRect();
     return { x: r.left + p.x, y: r.top + p.y };
   }
@@ -121,7 +126,7 @@ export class MapView {
   centreOnBoat(): boolean {
     const b = this.lastState?.boat;
     if (!b) return false;
-    this.map.setView([b.lat, b.lon], Math.max(this.map.getZoom(), this.o.boatZoom));
+    this.map.setView(this.ll(b.lat, b.lon), Math.max(this.map.getZoom(), this.o.boatZoom));
     this.userMoved = false;
     return true;
   }
@@ -131,17 +136,24 @@ export class MapView {
     this.lastNow = now;
     if (state.boat && !this.centredOnBoat && !this.userMoved) {
       this.centredOnBoat = true;
-      this.map.setView([state.boat.lat, state.boat.lon], this.o.boatZoom, { animate: false });
+      this.map.setView(this.ll(state.boat.lat, state.boat.lon), this.o.boatZoom, { animate: false });
     }
     this.redraw();
   }
 
   private context(state: ConsoleState | null, now: number | null): RenderContext {
     const s = state ?? initialState();
-    return { state: s, now, stale: staleness(s, now), map: this.map, palette: this.palette };
+    return { state: s, now, stale: staleness(s, now), map: this.map, palette: this.palette, ll: (lat, lon) => this.ll(lat, lon),
+      refLon: this.refLon };
+  }
+
+  /** Where a WGS84 position is drawn: its longitude's copy nearest the reference (lon_frame.ts). */
+  ll(lat: number, lon: number): L.LatLngTuple {
+    return [lat, nearLon(lon, this.refLon)];
   }
 
   private redraw(): void {
+    this.refLon = anchorRef(this.refLon, this.map.getCenter().lng);
     const ctx = this.context(this.lastState, this.lastNow);
     for (const l of this.layers) if (this.map.hasLayer(l.layer)) l.update(ctx);
     this.onRendered?.(this.layers);

@@ -131,14 +131,14 @@ export class ReplayMap {
     if (!b) return;
     const color = getComputedStyle(document.body).getPropertyValue("--focus").trim() || "#ff922b";
     for (const c of b.candidates) {
-      L.circleMarker([c.lat, c.lon], { radius: 28, color, interactive: false, weight: 3, fill: false })
+      L.circleMarker(this.view.ll(c.lat, c.lon), { radius: 28, color, interactive: false, weight: 3, fill: false })
         .addTo(this.ring);
     }
   }
 
   private beliefNear(pt: L.Point): string | null {
     const pts = (this.state?.beliefs?.beliefs ?? []).flatMap((b) => b.candidates.map((c) => {
-      const p = this.view.map.latLngToContainerPoint([c.lat, c.lon]);
+      const p = this.view.map.latLngToContainerPoint(this.view.ll(c.lat, c.lon));
       return { x: p.x, y: p.y, belief: b.id };
     }));
     return nearestBelief(pts, pt.x, pt.y, HOVER_PX);

@@ -3,7 +3,7 @@
  * `safety`): a circle (area_centre_lat/lon + area_radius_m, metres) and/or a polygon (area_polygon [[lat, lon]...],
  * >= 3 vertices). Either may be set; a target must lie inside both (core/safety.py inside_area).
  */
-import { distanceM } from "../geo/geodesy";
+import { distanceM, nearLon } from "../geo/geodesy";
 import { isObj, num } from "./parse";
 import type { OperatingArea } from "./types";
 
@@ -24,11 +24,14 @@ export function parseArea(safety: unknown): OperatingArea | null {
   return circle === null && poly.length === 0 ? null : { circle, polygon: poly };
 }
 
-/** Ray casting in degrees (fine for an area a few km across): is (lat, lon) inside the ring? */
+/**
+ * Ray casting in degrees (fine for an area a few km across): is (lat, lon) inside the ring? Each vertex's longitude
+ * is taken at its copy nearest the point's, so an area across 180 deg works too.
+ */
 export function insidePolygon(lat: number, lon: number, ring: readonly [number, number][]): boolean {
   let inside = false;
   for (let i = 0, j = ring.length - 1; i < ring.length; j = i++) {
-    const [ai, oi] = ring[i], [aj, oj] = ring[j];
+    const ai = ring[i][0], oi = nearLon(ring[i][1], lon), aj = ring[j][0], oj = nearLon(ring[j][1], lon);
     if ((ai > lat) !== (aj > lat) && lon < ((oj - oi) * (lat - ai)) / (aj - ai) + oi) inside = !inside;
   }
   return inside;

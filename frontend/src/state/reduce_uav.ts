@@ -2,6 +2,7 @@
  * The reducer's UAV, command, mode and proposal parts (pure; `nowMs` is the client's monotonic clock in ms,
  * server times are seconds). Called from reducer.ts for snapshots, events and local actions.
  */
+import { wrapLon } from "../geo/geodesy";
 import { parseCommand } from "./commands";
 import { isObj, num } from "./parse";
 import { proposalId } from "./proposals";
@@ -49,7 +50,7 @@ export function applyTelemetry(state: ConsoleState, t: number, p: Obj, nowMs: nu
     const tt = num(p.t) ?? t;
     const last = track[track.length - 1];
     const movedM = last === undefined ? Infinity
-      : Math.hypot((v.lat - last[2]) * 111_320, (v.lon - last[1]) * 111_320 * Math.cos((v.lat * Math.PI) / 180));
+      : Math.hypot((v.lat - last[2]) * 111_320, wrapLon(v.lon - last[1]) * 111_320 * Math.cos((v.lat * Math.PI) / 180));
     if (last === undefined || (tt >= last[0] && (movedM >= TRACK_MIN_MOVE_M || tt - last[0] >= TRACK_MIN_DT_S))) {
       track = pruneUavTrack([...track, [tt, v.lon, v.lat]], limits);
     }

@@ -35,6 +35,7 @@ export class AcousticFansLayer implements MapLayer {
   readonly layer = L.layerGroup();
   private readonly drawn = new Map<number, Drawn>();
   private paletteVersion = -1;
+  private refLon = NaN;
   private pairs = 0;
 
   constructor(private readonly renderers: Renderers, private readonly p: FanParams = DEFAULT_FANS) {}
@@ -42,6 +43,11 @@ export class AcousticFansLayer implements MapLayer {
   update(ctx: RenderContext): void {
     const batches = ctx.state.acoustic;
     const wanted = new Set(batches.map((b) => b.seq));
+    if (ctx.refLon !== this.refLon) {
+      // the map's reference longitude moved: every fan is redrawn at its new copy
+      this.refLon = ctx.refLon;
+      wanted.clear();
+    }
     for (const [seq, d] of this.drawn) {
       if (!wanted.has(seq)) { this.layer.removeLayer(d.group); this.drawn.delete(seq); }
     }
@@ -85,10 +91,10 @@ export class AcousticFansLayer implements MapLayer {
       for (const b of [b1, b2]) {
         if (std !== null && std > 0) {
           const half = Math.min(this.p.maxHalfWidthDeg, Math.max(this.p.minHalfWidthDeg, std));
-          L.polygon(wedge(lat, lon, b, half, this.p.lengthM), { renderer: this.renderers.data, interactive: false,
+          L.polygon(wedge(lat, lon, b, half, this.p.lengthM).map((p) => ctx.ll(...p)), { renderer: this.renderers.data, interactive: false,
             ...this.style(ctx, opacity, true, newest) }).addTo(g);
         } else {
-          L.polyline([[lat, lon], destination(lat, lon, b, this.p.lengthM)], { renderer: this.renderers.data,
+          L.polyline([ctx.ll(lat, lon), ctx.ll(...destination(lat, lon, b, this.p.lengthM))], { renderer: this.renderers.data,
             interactive: false, ...this.style(ctx, opacity, false, newest) }).addTo(g);
         }
       }

@@ -3,10 +3,13 @@
  * over Natural Earth 50m land (basemap/land50m.geojson). Both are drawn on the base canvas.
  * The coarse land is drawn only when it adds something: zoomed out (below `fineZoom`) or when the view
  * reaches outside the GSHHG bbox; inside the bbox at close zoom its rough outline would misplace the shore.
+ * Each polygon is drawn at the copy of its longitudes nearest the map's reference (lon_frame.ts placeFeatures),
+ * rebuilt when the reference moves, so land across 180 deg is whole wherever the boat is.
  */
 import L from "leaflet";
 import type { FeatureCollection } from "geojson";
 import type { MapLayer, RenderContext, Renderers } from "../layer";
+import { nearLon, placeFeatures } from "../lon_frame";
 
 export interface CoastManifest {
   bbox: { west: number; south: number; east: number; north: number };
@@ -31,6 +34,9 @@ export class BasemapLayer implements MapLayer {
   private coast: L.GeoJSON | null = null;
   private land: L.GeoJSON | null = null;
   private coastBounds: L.LatLngBounds | null = null;
+  private coastData: FeatureCollection | null = null;
+  private landData: FeatureCollection | null = null;
+  private placedRef = NaN;
   private features = 0;
   private landShown = false;
   private paletteVersion = -1;
@@ -46,22 +52,32 @@ export class BasemapLayer implements MapLayer {
       getJson<FeatureCollection>(`${this.base}land50m.geojson`),
     ]);
     this.manifest = manifest;
+    this.landData = land;
+    this.coastData = coast;
+    this.features = coast?.features.length ?? 0;
     const c = ctx();
-    if (land) {
-      this.land = L.geoJSON(land, this.options({ style: () => this.landStyle(c) }));
-    }
-    if (coast) {
-      this.coast = L.geoJSON(coast, this.options({ style: (f) => this.coastStyle(c, f?.properties?.level) }));
-      this.features = coast.features.length;
-      if (manifest) {
-        const b = manifest.bbox;
-        this.coastBounds = L.latLngBounds([b.south, b.west], [b.north, b.east]);
-      }
-      this.coast.addTo(this.layer);
-    }
+    this.place(c);
     this.paletteVersion = c.palette.version;
     this.update(c);
     return manifest;
+  }
+
+  /** (Re)build the GeoJSON layers with every polygon at its copy nearest the map's reference longitude. */
+  private place(c: RenderContext): void {
+    this.placedRef = c.refLon;
+    this.layer.clearLayers();
+    this.landShown = false;
+    this.land = this.landData === null ? null
+      : L.geoJSON(placeFeatures(this.landData, c.refLon), this.options({ style: () => this.landStyle(c) }));
+    this.coast = this.coastData === null ? null
+      : L.geoJSON(placeFeatures(this.coastData, c.refLon),
+        this.options({ style: (f) => this.coastStyle(c, f?.properties?.level) }));
+    this.coast?.addTo(this.layer);
+    const b = this.manifest?.bbox;
+    if (this.coast !== null && b) {
+      const shift = nearLon((b.west + b.east) / 2, c.refLon) - (b.west + b.east) / 2;
+      this.coastBounds = L.latLngBounds([b.south, b.west + shift], [b.north, b.east + shift]);
+    }
   }
 
   /** GeoJSON options; Leaflet passes them on to each polygon it creates, so the renderer applies too. */
@@ -81,6 +97,7 @@ export class BasemapLayer implements MapLayer {
   }
 
   update(ctx: RenderContext): void {
+    if ((this.landData !== null || this.coastData !== null) && ctx.refLon !== this.placedRef) this.place(ctx);
     if (ctx.palette.version !== this.paletteVersion) {
       this.paletteVersion = ctx.palette.version;
       this.land?.setStyle(() => this.landStyle(ctx));

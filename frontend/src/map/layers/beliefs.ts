@@ -26,7 +26,7 @@ export class BeliefsLayer implements MapLayer {
   update(ctx: RenderContext): void {
     const snap = ctx.state.beliefs;
     const opacity = snap === null ? 1 : ageFade(ctx.stale.beliefsAgeS, this.fadeWindowS, 0.3);
-    const key = `${ctx.palette.version}|${Math.round(opacity * 10)}`;
+    const key = `${ctx.palette.version}|${Math.round(opacity * 10)}|${ctx.refLon}`;
     if (snap === this.drawn && key === this.key) return;
     this.drawn = snap;
     this.key = key;
@@ -37,11 +37,11 @@ export class BeliefsLayer implements MapLayer {
       const color = ctx.palette.status[b.status] ?? ctx.palette.status.unknown;
       for (const [i, c] of b.candidates.entries()) {
         if (c.sd_m > 0) {
-          L.circle([c.lat, c.lon], { radius: c.sd_m, renderer: this.renderers.data, interactive: false, color,
+          L.circle(ctx.ll(c.lat, c.lon), { radius: c.sd_m, renderer: this.renderers.data, interactive: false, color,
             weight: 1, opacity: 0.6 * opacity, fillColor: color, fillOpacity: 0.08 * opacity }).addTo(this.layer);
         }
         const w = Math.max(0, Math.min(1, c.weight));
-        const marker = L.circleMarker([c.lat, c.lon], { radius: 6 + 16 * Math.sqrt(w), renderer: this.renderers.data, color,
+        const marker = L.circleMarker(ctx.ll(c.lat, c.lon), { radius: 6 + 16 * Math.sqrt(w), renderer: this.renderers.data, color,
           weight: 2, opacity, fillColor: color, fillOpacity: 0.35 * opacity })
           .bindTooltip(`${escapeHtml(b.id)}#${i} · ${escapeHtml(b.status)} · ${Math.round(w * 100)} % · ±${Math.round(c.sd_m)} m`)
           .addTo(this.layer);
@@ -75,7 +75,7 @@ export class ParticlesLayer implements MapLayer {
   update(ctx: RenderContext): void {
     const snap = ctx.state.beliefs;
     const opacity = ageFade(ctx.stale.beliefsAgeS, 300, 0.3);
-    const key = `${ctx.palette.version}|${Math.round(opacity * 10)}`;
+    const key = `${ctx.palette.version}|${Math.round(opacity * 10)}|${ctx.refLon}`;
     if (snap === this.drawn && key === this.key) return;
     this.drawn = snap;
     this.key = key;
@@ -83,7 +83,7 @@ export class ParticlesLayer implements MapLayer {
       points: b.particles, color: ctx.palette.status[b.status] ?? ctx.palette.particle, opacity: 0.8 * opacity,
     }));
     this.points = clouds.reduce((n, c) => n + c.points.length, 0);
-    this.layer.setClouds(clouds);
+    this.layer.setClouds(clouds, ctx.ll);
   }
 
   count(): number {

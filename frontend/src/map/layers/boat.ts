@@ -34,13 +34,13 @@ export class BoatLayer implements MapLayer {
     const ageBucket = ctx.stale.boatAgeS === null ? -1 : Math.floor(ctx.stale.boatAgeS / 5);
     const key = `${heading}|${ctx.stale.boat}|${ageBucket}`;
     if (!this.marker) {
-      this.marker = L.marker([boat.lat, boat.lon], { keyboard: false, interactive: false, zIndexOffset: 1000,
+      this.marker = L.marker(ctx.ll(boat.lat, boat.lon), { keyboard: false, interactive: false, zIndexOffset: 1000,
         icon: L.divIcon({ className: "boat-icon", html: iconHtml(heading, ctx.stale.boat, ctx.stale.boatAgeS),
           iconSize: [40, 40], iconAnchor: [20, 20] }) }).addTo(this.layer);
       this.key = key;
       return;
     }
-    this.marker.setLatLng([boat.lat, boat.lon]);
+    this.marker.setLatLng(ctx.ll(boat.lat, boat.lon));
     if (key !== this.key) {
       this.key = key;
       this.marker.setIcon(L.divIcon({ className: "boat-icon", html: iconHtml(heading, ctx.stale.boat, ctx.stale.boatAgeS),

@@ -1,6 +1,7 @@
 /** The boat's track (last 2 h, as the snapshot and boat_fix events give it), faded when the fix is stale. */
 import L from "leaflet";
 import type { MapLayer, RenderContext, Renderers } from "../layer";
+import { lonSpan } from "../lon_frame";
 import type { TrackPoint } from "../../state/types";
 
 export class BoatTrackLayer implements MapLayer {
@@ -9,7 +10,9 @@ export class BoatTrackLayer implements MapLayer {
   readonly defaultOn = true;
   readonly layer: L.Polyline;
   private drawn: TrackPoint[] | null = null;
+  private refLon = NaN;
   private styleKey = "";
+  private spanDeg = 0;
 
   constructor(renderers: Renderers) {
     this.layer = L.polyline([], { renderer: renderers.data, interactive: false, weight: 3, lineJoin: "round" });
@@ -17,9 +20,12 @@ export class BoatTrackLayer implements MapLayer {
 
   update(ctx: RenderContext): void {
     const track = ctx.state.boatTrack;
-    if (track !== this.drawn) {
+    if (track !== this.drawn || ctx.refLon !== this.refLon) {
       this.drawn = track;
-      this.layer.setLatLngs(track.map(([, lon, lat]) => [lat, lon] as L.LatLngTuple));
+      this.refLon = ctx.refLon;
+      const pts = track.map(([, lon, lat]) => ctx.ll(lat, lon));
+      this.layer.setLatLngs(pts);
+      this.spanDeg = lonSpan(pts.map((p) => p[1]));
     }
     const styleKey = `${ctx.stale.boat}|${ctx.palette.version}`;
     if (styleKey !== this.styleKey) {
@@ -31,5 +37,10 @@ export class BoatTrackLayer implements MapLayer {
 
   count(): number {
     return this.drawn?.length ?? 0;
+  }
+
+  /** data-lon-span: degrees of longitude the drawn track covers on the map (a track across 180 deg stays small) */
+  attrs(): Record<string, string> {
+    return { "data-lon-span": this.spanDeg.toFixed(6) };
   }
 }

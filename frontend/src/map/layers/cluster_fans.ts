@@ -28,7 +28,7 @@ export class ClusterFansLayer implements MapLayer {
     const snap = ctx.state.beliefs;
     const fans = clusterFans(snap, ctx.now);
     // Redraw on a new snapshot, a theme change, a fading step or a stale flip (not on every 1 s tick).
-    const key = `${ctx.palette.version}|${fans.map((f) => `${Math.round(f.opacity * 10)}${f.stale ? "s" : ""}${
+    const key = `${ctx.palette.version}|${ctx.refLon}|${fans.map((f) => `${Math.round(f.opacity * 10)}${f.stale ? "s" : ""}${
       f.stale ? Math.floor(f.ageS / 60) : ""}`).join(",")}`;
     const batches = ctx.state.acoustic;
     const newestSeq = batches.length ? batches[batches.length - 1].seq : -1;
@@ -57,10 +57,12 @@ export class ClusterFansLayer implements MapLayer {
       fillColor: color, fillOpacity: f.stale ? 0 : (ghost ? 0.04 : f.role === "real" ? 0.28 : 0.18) * f.opacity,
     };
     const [lat, lon] = f.origin;
-    this.paths.push(L.polygon(wedge(lat, lon, f.bearing, f.halfWidthDeg, f.lengthM, 6), style).addTo(this.layer));
+    this.paths.push(L.polygon(wedge(lat, lon, f.bearing, f.halfWidthDeg, f.lengthM, 6).map((p) => ctx.ll(...p)), style)
+      .addTo(this.layer));
     // Centre line: the bearing itself, so a narrow wedge still reads at low zoom; a light casing sets a group's fan
     // apart from the raw bearing fans underneath.
-    const line: [number, number][] = [[lat, lon], destination(lat, lon, f.bearing, f.lengthM)];
+    const tip = ctx.ll(...destination(lat, lon, f.bearing, f.lengthM));
+    const line: L.LatLngTuple[] = [ctx.ll(lat, lon), tip];
     if (!ghost && !f.stale) {
       this.paths.push(L.polyline(line, { renderer: this.renderers.data, interactive: false, color: ctx.palette.sea,
         weight: 5, opacity: 0.8 * f.opacity }).addTo(this.layer));
@@ -68,7 +70,7 @@ export class ClusterFansLayer implements MapLayer {
     this.paths.push(L.polyline(line, { ...style, weight: ghost ? 1 : 2, fill: false }).addTo(this.layer));
     const name = f.belief ?? "unmatched";
     const text = `${name}${ghost ? " (mirror)" : ""}${f.stale ? ` · ${formatAge(f.ageS)} old` : ""}`;
-    L.marker(destination(lat, lon, f.bearing, f.lengthM), { interactive: false, keyboard: false,
+    L.marker(tip, { interactive: false, keyboard: false,
       icon: L.divIcon({ className: "cluster-label", iconSize: undefined,
         html: `<span data-testid="cluster-label" data-belief="${escapeHtml(f.belief ?? "")}" data-role="${f.role}"`
           + ` data-stale="${f.stale}" class="is-${f.role}${f.stale ? " is-stale" : ""}" style="border-color:${

@@ -3,7 +3,7 @@
  * labelled at the view's left and bottom edges, so open ocean still shows position and motion.
  */
 import L from "leaflet";
-import { formatDm } from "../../geo/geodesy";
+import { formatDm, wrapLon } from "../../geo/geodesy";
 import { graticuleStep } from "../grid_steps";
 import type { MapLayer, RenderContext, Renderers } from "../layer";
 
@@ -48,7 +48,8 @@ export class GraticuleLayer implements MapLayer {
   }
 
   private label_(value: number, at: L.LatLngExpression, axis: "lat" | "lon", cls: string): void {
-    const rounded = Math.round(value * 3600) / 3600;
+    // grid longitudes are the map plane's (east of 180 deg: 180.5); the label is the WGS84 one
+    const rounded = Math.round((axis === "lon" ? wrapLon(value) : value) * 3600) / 3600;
     L.marker(at, {
       interactive: false, keyboard: false,
       icon: L.divIcon({ className: cls, html: `<span>${formatDm(rounded, axis)}</span>`, iconSize: undefined }),

@@ -33,7 +33,7 @@ export class OperatingAreaLayer implements MapLayer {
     this.boatInside = area === null || boat === null ? null : insideArea(area, boat.lat, boat.lon);
     // the label follows the boat in ~100 m steps
     const boatKey = boat === null ? "" : `${boat.lat.toFixed(3)},${boat.lon.toFixed(3)}`;
-    const key = `${areaKey(area)}|${ctx.palette.version}|${boatKey}`;
+    const key = `${areaKey(area)}|${ctx.palette.version}|${boatKey}|${ctx.refLon}`;
     if (key === this.key) return;
     this.key = key;
     this.area = area;
@@ -46,7 +46,7 @@ export class OperatingAreaLayer implements MapLayer {
     let text = "UAV operating area";
     if (area.circle) {
       const c = area.circle;
-      L.circle([c.lat, c.lon], { ...style, radius: c.radius_m }).addTo(this.layer);
+      L.circle(ctx.ll(c.lat, c.lon), { ...style, radius: c.radius_m }).addTo(this.layer);
       const d = boat === null ? 0 : distanceM(c.lat, c.lon, boat.lat, boat.lon);
       const towards = boat === null || d < 1 ? 0 : initialBearing(c.lat, c.lon, boat.lat, boat.lon);
       at = destination(c.lat, c.lon, towards, c.radius_m);
@@ -54,11 +54,11 @@ export class OperatingAreaLayer implements MapLayer {
         : ` · edge ${formatDistance(Math.max(0, c.radius_m - d))} from the boat`;
     }
     if (area.polygon.length >= 3) {
-      L.polygon(area.polygon, style).addTo(this.layer);
+      L.polygon(area.polygon.map((p) => ctx.ll(p[0], p[1])), style).addTo(this.layer);
       at ??= area.polygon.reduce((a, b) => (b[0] > a[0] ? b : a));
     }
     if (at !== null) {
-      L.marker(at, { interactive: false, keyboard: false, icon: L.divIcon({ className: "area-label", iconSize: undefined,
+      L.marker(ctx.ll(...at), { interactive: false, keyboard: false, icon: L.divIcon({ className: "area-label", iconSize: undefined,
         html: `<span data-testid="area-label">${text}</span>` }) }).addTo(this.layer);
     }
   }

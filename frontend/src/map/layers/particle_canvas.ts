@@ -14,10 +14,13 @@ export interface Cloud {
 export class ParticleCanvas extends L.Layer {
   private canvas: HTMLCanvasElement | null = null;
   private clouds: Cloud[] = [];
+  private ll: (lat: number, lon: number) => L.LatLngTuple = (lat, lon) => [lat, lon];
   private readonly redrawBound = () => this.redraw();
 
-  setClouds(clouds: Cloud[]): void {
+  /** `ll` places a WGS84 position on the map's plane (RenderContext.ll). */
+  setClouds(clouds: Cloud[], ll: (lat: number, lon: number) => L.LatLngTuple): void {
     this.clouds = clouds;
+    this.ll = ll;
     this.redraw();
   }
 
@@ -57,7 +60,7 @@ export class ParticleCanvas extends L.Layer {
       const wMax = cloud.points.reduce((m, p) => Math.max(m, p[2]), 0) || 1;
       g.fillStyle = cloud.color;
       for (const [lon, lat, w] of cloud.points) {
-        const pt = map.latLngToContainerPoint([lat, lon]);
+        const pt = map.latLngToContainerPoint(this.ll(lat, lon));
         if (pt.x < -4 || pt.y < -4 || pt.x > size.x + 4 || pt.y > size.y + 4) continue;
         g.globalAlpha = cloud.opacity * (0.25 + 0.75 * (w / wMax));
         g.fillRect(pt.x - 1.5, pt.y - 1.5, 3, 3);

@@ -19,7 +19,7 @@ export class RangeRingsLayer implements MapLayer {
   update(ctx: RenderContext): void {
     const boat = ctx.state.boat;
     const zoom = ctx.map.getZoom();
-    const key = boat ? `${boat.lat.toFixed(5)},${boat.lon.toFixed(5)},${zoom},${ctx.stale.boat},${ctx.palette.version}` : "";
+    const key = boat ? `${boat.lat.toFixed(5)},${boat.lon.toFixed(5)},${zoom},${ctx.stale.boat},${ctx.palette.version},${ctx.refLon}` : "";
     if (key === this.key) return;
     this.key = key;
     this.layer.clearLayers();
@@ -30,9 +30,9 @@ export class RangeRingsLayer implements MapLayer {
     const opacity = ctx.stale.boat ? 0.35 : 0.8;
     for (let i = 1; i <= this.ringCount; i++) {
       const r = step * i;
-      L.circle([boat.lat, boat.lon], { radius: r, renderer: this.renderers.grid, interactive: false, fill: false,
+      L.circle(ctx.ll(boat.lat, boat.lon), { radius: r, renderer: this.renderers.grid, interactive: false, fill: false,
         color: ctx.palette.rings, weight: 1.2, opacity }).addTo(this.layer);
-      L.marker(destination(boat.lat, boat.lon, 0, r), {
+      L.marker(ctx.ll(...destination(boat.lat, boat.lon, 0, r)), {
         interactive: false, keyboard: false,
         icon: L.divIcon({ className: "ring-label", html: `<span>${formatDistance(r)}</span>`, iconSize: undefined }),
       }).addTo(this.layer);

@@ -23,15 +23,15 @@ export class ReachLayer implements MapLayer {
     const v = uavView(ctx.state.uav);
     const r = boat === null || v === null ? null : reachRadiusM(v.remaining_flight_s, reserveS(ctx.state));
     const key = r === null || boat === null ? ""
-      : `${boat.lat.toFixed(4)},${boat.lon.toFixed(4)},${Math.round(r / 25)},${ctx.palette.version}`;
+      : `${boat.lat.toFixed(4)},${boat.lon.toFixed(4)},${Math.round(r / 25)},${ctx.palette.version},${ctx.refLon}`;
     if (key === this.key) return;
     this.key = key;
     this.radius = r;
     this.layer.clearLayers();
     if (r === null || boat === null) return;
-    L.circle([boat.lat, boat.lon], { radius: r, renderer: this.renderers.grid, interactive: false, fill: false,
+    L.circle(ctx.ll(boat.lat, boat.lon), { radius: r, renderer: this.renderers.grid, interactive: false, fill: false,
       color: ctx.palette.reach, weight: 2.5, opacity: 0.9, dashArray: "10 8" }).addTo(this.layer);
-    L.marker(destination(boat.lat, boat.lon, 180, r), { interactive: false, keyboard: false,
+    L.marker(ctx.ll(...destination(boat.lat, boat.lon, 180, r)), { interactive: false, keyboard: false,
       icon: L.divIcon({ className: "reach-label", iconSize: undefined,
         html: `<span data-testid="reach-label">UAV reach ≈ ${formatDistance(r)} (estimate)</span>` }) }).addTo(this.layer);
   }

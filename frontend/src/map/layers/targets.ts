@@ -32,10 +32,10 @@ export class TargetsLayer implements MapLayer {
     const props = ctx.state.proposals.map(proposalView).filter((p) => p !== null && p.targetLat !== null && p.targetLon !== null);
     const p = this.pending();
     const v = uavView(ctx.state.uav);
-    const from: L.LatLngTuple | null = v !== null && v.lat !== null && v.lon !== null ? [v.lat, v.lon]
-      : ctx.state.boat ? [ctx.state.boat.lat, ctx.state.boat.lon] : null;
+    const from: L.LatLngTuple | null = v !== null && v.lat !== null && v.lon !== null ? ctx.ll(v.lat, v.lon)
+      : ctx.state.boat ? ctx.ll(ctx.state.boat.lat, ctx.state.boat.lon) : null;
     const key = JSON.stringify([props.map((q) => q?.id), p?.target ?? null, p?.title ?? "", from ? [from[0].toFixed(4), from[1].toFixed(4)] : null,
-      ctx.palette.version]);
+      ctx.palette.version, ctx.refLon]);
     if (key === this.key) return;
     this.key = key;
     this.layer.clearLayers();
@@ -48,14 +48,14 @@ export class TargetsLayer implements MapLayer {
     };
     for (const q of props) {
       if (q === null || q.targetLat === null || q.targetLon === null) continue;
-      const to: L.LatLngTuple = [q.targetLat, q.targetLon];
+      const to = ctx.ll(q.targetLat, q.targetLon);
       line(to, "4 6");
       L.marker(to, { interactive: false, keyboard: false, zIndexOffset: 1500,
         icon: crossIcon("proposal-target", q.id, `${q.kind} ${q.label}`.trim(), "is-proposal") }).addTo(this.layer);
       this.n++;
     }
     if (p?.target) {
-      const to: L.LatLngTuple = [p.target.lat, p.target.lon];
+      const to = ctx.ll(p.target.lat, p.target.lon);
       line(to, "");
       if (p.target.radiusM) {
         L.circle(to, { radius: p.target.radiusM, renderer: this.renderers.data, interactive: false, fill: false,

@@ -43,12 +43,12 @@ export class UavLayer implements MapLayer {
     const icon = () => L.divIcon({ className: "uav-icon", iconSize: [40, 40], iconAnchor: [20, 20],
       html: iconHtml(v.heading_deg, v.alt_m, link, v.airborne, v.lat as number, v.lon as number) });
     if (!this.marker) {
-      this.marker = L.marker([v.lat, v.lon], { keyboard: false, interactive: false, zIndexOffset: 2000, icon: icon() })
+      this.marker = L.marker(ctx.ll(v.lat, v.lon), { keyboard: false, interactive: false, zIndexOffset: 2000, icon: icon() })
         .addTo(this.layer);
       this.key = key;
       return;
     }
-    this.marker.setLatLng([v.lat, v.lon]);
+    this.marker.setLatLng(ctx.ll(v.lat, v.lon));
     if (key !== this.key) {
       this.key = key;
       this.marker.setIcon(icon());
@@ -60,14 +60,15 @@ export class UavLayer implements MapLayer {
   }
 }
 
-/** Split a track where consecutive points are more than `gapS` apart (separate flights). */
-export function splitFlights(track: TrackPoint[], gapS = 60): L.LatLngTuple[][] {
+/** Split a track where consecutive points are more than `gapS` apart (separate flights); `ll` places a point. */
+export function splitFlights(track: TrackPoint[], gapS = 60,
+  ll: (lat: number, lon: number) => L.LatLngTuple = (lat, lon) => [lat, lon]): L.LatLngTuple[][] {
   const out: L.LatLngTuple[][] = [];
   let cur: L.LatLngTuple[] = [];
   let lastT = -Infinity;
   for (const [t, lon, lat] of track) {
     if (t - lastT > gapS && cur.length) { out.push(cur); cur = []; }
-    cur.push([lat, lon]);
+    cur.push(ll(lat, lon));
     lastT = t;
   }
   if (cur.length) out.push(cur);
@@ -80,6 +81,7 @@ export class UavTrackLayer implements MapLayer {
   readonly defaultOn = true;
   readonly layer: L.Polyline;
   private drawn: TrackPoint[] | null = null;
+  private refLon = NaN;
   private paletteVersion = -1;
 
   constructor(renderers: Renderers) {
@@ -88,9 +90,10 @@ export class UavTrackLayer implements MapLayer {
   }
 
   update(ctx: RenderContext): void {
-    if (ctx.state.uavTrack !== this.drawn) {
+    if (ctx.state.uavTrack !== this.drawn || ctx.refLon !== this.refLon) {
       this.drawn = ctx.state.uavTrack;
-      this.layer.setLatLngs(splitFlights(this.drawn));
+      this.refLon = ctx.refLon;
+      this.layer.setLatLngs(splitFlights(this.drawn, 60, ctx.ll));
     }
     if (ctx.palette.version !== this.paletteVersion) {
       this.paletteVersion = ctx.palette.version;
