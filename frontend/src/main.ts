@@ -54,6 +54,7 @@ class App {
       candidates: () => (this.session?.store.get().beliefs?.beliefs ?? []).flatMap((b) =>
         b.candidates.map((c, i) => ({ belief: b.id, index: i, lat: c.lat, lon: c.lon, weight: c.weight }))),
       beliefsT: () => this.session?.store.get().beliefs?.t ?? null,
+      boatTrack: () => this.session?.store.get().boatTrack ?? [],
     };
     const badge = new HealthBadge();
     const panel = new LayerPanel(map.layers, (id, on) => map.setVisible(id, on));

@@ -3,7 +3,7 @@ import { describe, it } from "node:test";
 import type { Position } from "geojson";
 import { destination, distanceM } from "../src/geo/geodesy";
 import {
-  ANCHOR_DEG, anchorRef, continuousRing, lonSpan, nearLon, placeFeatures, placePolygon, wrapLon,
+  ANCHOR_DEG, anchorRef, continuousRing, lonSpan, nearLon, placeFeatures, placePolygon, tornPolygons, wrapLon,
 } from "../src/map/lon_frame";
 import { insideArea, insidePolygon } from "../src/state/operating_area";
 import { initialState, reduce } from "../src/state/reducer";
@@ -102,6 +102,18 @@ describe("base-map polygons", () => {
     assert.equal(Math.max(...ausPlaced) - Math.min(...ausPlaced), 40);
     // a polygon in the reference's half of the world is returned with its numbers exact
     assert.deepEqual(placePolygon([square(-62)], -61.4), [square(-62)]);
+  });
+
+  it("counts polygons torn across the world: none once placed, but the polar ring", () => {
+    const eurasiaLike: Position[] = [[-10, 60], [100, 70], [179.8, 65], [-180, 65.1], [-170, 66], [-180, 69], [179.9, 69],
+      [60, 75], [-10, 60]];
+    const antarctic: Position[] = [[-180, -84], [-90, -80], [0, -70], [90, -75], [179.6, -84.2], [-180, -84]];
+    const fc = (rings: Position[][]) => ({ type: "FeatureCollection" as const, features: [{ type: "Feature" as const,
+      properties: {}, geometry: { type: "MultiPolygon" as const, coordinates: rings.map((r) => [r]) } }] });
+    assert.equal(tornPolygons(fc([eurasiaLike, antarctic])), 2, "as written in the file");
+    assert.equal(tornPolygons(placeFeatures(fc([eurasiaLike, antarctic]), -61.4)), 1);
+    assert.equal(tornPolygons(placeFeatures(fc([eurasiaLike, fiji]), 179.9)), 0);
+    assert.equal(tornPolygons(null), 0);
   });
 
   it("placed polygons are continuous and near the reference for any reference (property)", () => {

@@ -19,7 +19,7 @@ import sys
 import time
 import urllib.error
 import urllib.request
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from urllib.parse import urlsplit
@@ -124,8 +124,10 @@ def demo_server(tmp_path_factory: pytest.TempPathFactory, output_dir: Path) -> I
         stop_server(proc)
 
 
-def start_server(command: str, server: Server, data_dir: Path) -> subprocess.Popen[bytes]:
-    """`rendezvous <command> --port P --data-dir D` with the server's tokens; UDP inputs off (no port clashes)."""
+def start_server(
+    command: str, server: Server, data_dir: Path, extra: Sequence[str] = ()
+) -> subprocess.Popen[bytes]:
+    """`rendezvous <command> --port P --data-dir D [extra]` with the server's tokens; UDP inputs off (no clashes)."""
     exe = REPO / ".venv" / "bin" / "rendezvous"
     cmd = [str(exe)] if exe.is_file() else [sys.executable, "-m", "rendezvous.cli"]
     env = {
@@ -142,7 +144,7 @@ def start_server(command: str, server: Server, data_dir: Path) -> subprocess.Pop
     assert server.log_path is not None
     with server.log_path.open("ab") as log:
         return subprocess.Popen(
-            [*cmd, command, "--port", str(port), "--data-dir", str(data_dir)],
+            [*cmd, command, "--port", str(port), "--data-dir", str(data_dir), *extra],
             cwd=REPO,
             env=env,
             stdout=log,

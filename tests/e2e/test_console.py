@@ -70,6 +70,8 @@ def test_observer_sees_boat_track_and_bearing_fans(
     assert page.get_by_test_id("role-badge").inner_text().strip().lower() == "observer"
     page.wait_for_selector("[data-testid=connection-indicator][data-state=connected]", timeout=20_000)
     assert wait_count_above(page, "coast", 0, 20_000) > 100, "GSHHG coastline not drawn"
+    # no land polygon drawn across the world but Antarctica's (Eurasia's and Fiji's cross 180 deg in the file)
+    assert page.get_by_test_id("layer-coast").get_attribute("data-torn-polygons") == "1"
 
     track_1 = wait_count_above(page, "track", 1, FIRST_DATA_TIMEOUT_MS)
     fans_1 = wait_count_above(page, "fans", 0, FIRST_DATA_TIMEOUT_MS)

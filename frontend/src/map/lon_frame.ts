@@ -76,3 +76,19 @@ export function placeFeatures(fc: FeatureCollection, ref: number): FeatureCollec
 export function lonSpan(lons: readonly number[]): number {
   return lons.length === 0 ? 0 : Math.max(...lons) - Math.min(...lons);
 }
+
+/**
+ * Polygons with an edge more than 180 deg of longitude long as drawn, i.e. torn across the world and drawn as a band
+ * over the whole map. Only a ring around a pole should have one (Antarctica's closing edge along its cut).
+ */
+export function tornPolygons(fc: FeatureCollection | null): number {
+  let n = 0;
+  const torn = (ring: Position[]): boolean => ring.some((p, i) => i > 0 && Math.abs(p[0] - ring[i - 1][0]) > 180);
+  const count = (g: Geometry): void => {
+    if (g.type === "GeometryCollection") { g.geometries.forEach(count); return; }
+    const polys = g.type === "Polygon" ? [g.coordinates] : g.type === "MultiPolygon" ? g.coordinates : [];
+    for (const p of polys) if (p.some(torn)) n++;
+  };
+  for (const f of fc?.features ?? []) if (f.geometry) count(f.geometry);
+  return n;
+}

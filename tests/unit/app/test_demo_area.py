@@ -49,3 +49,21 @@ def test_demo_trace_area_covers_the_whale(tmp_path: Path, shared_data: Path) -> 
     truth = (trace_dir / "2023-11-21_trace0ground_truth.csv").read_text().splitlines()
     outside = [row for row in truth if inside_area(float(row.split(",")[2]), float(row.split(",")[1]), 0.0, area)]
     assert outside == []
+
+
+def test_area_of_a_track_across_180_deg_is_there_not_at_greenwich(tmp_path: Path) -> None:
+    """Off Taveuni the boat steams east across the antimeridian: the box is taken about the first fix, not about
+    the plain mean of +-180 (which put the centre at 0 deg and the radius at 19,000 km, past the setting's limit)."""
+    store = EventStore(tmp_path)
+    try:
+        fixes = [(-16.80, 179.99), (-16.81, -179.99), (-16.79, 179.995)]
+        for i, (lat, lon) in enumerate(fixes):
+            store.append("boat_fix", float(i), {"t": float(i), "lat": lat, "lon": lon}, "e")
+        lat0, lon0, r = boat_area(store, "e")
+    finally:
+        store.close()
+    assert (lat0, lon0) == (-16.8, -180.0)
+    assert r == 6000.0  # the farthest fix is 1.5 km from the centre, + 4 km margin, rounded up
+    area = OperatingArea(centre_lat=lat0, centre_lon=lon0, radius_m=r)
+    for lat, lon in fixes:
+        assert inside_area(lat, lon, AREA_MARGIN_M - 50.0, area) is None

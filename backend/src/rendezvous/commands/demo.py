@@ -25,6 +25,7 @@ from rendezvous.app.replay import ReplayClock
 from rendezvous.commands.import_trace import import_trace
 from rendezvous.commands.replay import start_replay
 from rendezvous.commands.serve import add_server_arguments, serve, settings_from_args
+from rendezvous.core.geo import lon_delta_deg
 from rendezvous.errors import InputError
 
 NAME = "demo"
@@ -68,18 +69,22 @@ def first_boat_fix(store: EventStore, encounter: str, after_t: float) -> tuple[f
 
 def boat_area(store: EventStore, encounter: str, margin_m: float = AREA_MARGIN_M) -> tuple[float, float, float] | None:
     """(lat, lon, radius_m): a circle about the centre of the boat fixes' bounding box through the farthest fix,
-    grown by `margin_m` and rounded up to 500 m (flat earth, fine over tens of km)."""
-    pts = [
+    grown by `margin_m` and rounded up to 500 m (flat earth, fine over tens of km). Longitudes are taken relative
+    to the first fix, so a track across 180 deg has its box there too."""
+    fixes = [
         (float(ev.payload["lat"]), float(ev.payload["lon"]))
         for ev in store.iter_encounter(encounter)
         if ev.type == "boat_fix"
     ]
-    if not pts:
+    if not fixes:
         return None
+    ref = fixes[0][1]
+    pts = [(la, lon_delta_deg(lo, ref)) for la, lo in fixes]
     lat0 = (min(p[0] for p in pts) + max(p[0] for p in pts)) / 2.0
-    lon0 = (min(p[1] for p in pts) + max(p[1] for p in pts)) / 2.0
+    dlon0 = (min(p[1] for p in pts) + max(p[1] for p in pts)) / 2.0
     k = math.cos(math.radians(lat0))
-    far = max(math.hypot(la - lat0, (lo - lon0) * k) for la, lo in pts) * math.radians(1.0) * 6378137.0
+    far = max(math.hypot(la - lat0, (dlo - dlon0) * k) for la, dlo in pts) * math.radians(1.0) * 6378137.0
+    lon0 = lon_delta_deg(ref + dlon0, 0.0)  # wrapped into [-180, 180)
     return round(lat0, 6), round(lon0, 6), math.ceil((far + margin_m) / 500.0) * 500.0
 
 

@@ -9,7 +9,7 @@
 import L from "leaflet";
 import type { FeatureCollection } from "geojson";
 import type { MapLayer, RenderContext, Renderers } from "../layer";
-import { nearLon, placeFeatures } from "../lon_frame";
+import { nearLon, placeFeatures, tornPolygons } from "../lon_frame";
 
 export interface CoastManifest {
   bbox: { west: number; south: number; east: number; north: number };
@@ -37,6 +37,7 @@ export class BasemapLayer implements MapLayer {
   private coastData: FeatureCollection | null = null;
   private landData: FeatureCollection | null = null;
   private placedRef = NaN;
+  private torn = 0;
   private features = 0;
   private landShown = false;
   private paletteVersion = -1;
@@ -67,11 +68,12 @@ export class BasemapLayer implements MapLayer {
     this.placedRef = c.refLon;
     this.layer.clearLayers();
     this.landShown = false;
-    this.land = this.landData === null ? null
-      : L.geoJSON(placeFeatures(this.landData, c.refLon), this.options({ style: () => this.landStyle(c) }));
-    this.coast = this.coastData === null ? null
-      : L.geoJSON(placeFeatures(this.coastData, c.refLon),
-        this.options({ style: (f) => this.coastStyle(c, f?.properties?.level) }));
+    const land = this.landData === null ? null : placeFeatures(this.landData, c.refLon);
+    const coast = this.coastData === null ? null : placeFeatures(this.coastData, c.refLon);
+    this.torn = tornPolygons(land) + tornPolygons(coast);
+    this.land = land === null ? null : L.geoJSON(land, this.options({ style: () => this.landStyle(c) }));
+    this.coast = coast === null ? null
+      : L.geoJSON(coast, this.options({ style: (f) => this.coastStyle(c, f?.properties?.level) }));
     this.coast?.addTo(this.layer);
     const b = this.manifest?.bbox;
     if (this.coast !== null && b) {
@@ -120,6 +122,7 @@ export class BasemapLayer implements MapLayer {
   }
 
   attrs(): Record<string, string> {
-    return { "data-land": this.landShown ? "shown" : "hidden", "data-vertices": String(this.manifest?.vertices ?? 0) };
+    return { "data-land": this.landShown ? "shown" : "hidden", "data-vertices": String(this.manifest?.vertices ?? 0),
+      "data-torn-polygons": String(this.torn) };
   }
 }
