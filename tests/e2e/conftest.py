@@ -124,9 +124,7 @@ def demo_server(tmp_path_factory: pytest.TempPathFactory, output_dir: Path) -> I
         stop_server(proc)
 
 
-def start_server(
-    command: str, server: Server, data_dir: Path, extra: Sequence[str] = ()
-) -> subprocess.Popen[bytes]:
+def start_server(command: str, server: Server, data_dir: Path, extra: Sequence[str] = ()) -> subprocess.Popen[bytes]:
     """`rendezvous <command> --port P --data-dir D [extra]` with the server's tokens; UDP inputs off (no clashes)."""
     exe = REPO / ".venv" / "bin" / "rendezvous"
     cmd = [str(exe)] if exe.is_file() else [sys.executable, "-m", "rendezvous.cli"]

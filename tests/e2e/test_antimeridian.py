@@ -87,9 +87,10 @@ def test_a_track_across_180_deg_is_drawn_short_with_the_boat_on_screen(
         page.screenshot(path=str(output_dir / "antimeridian-01-fiji.png"))
         # the marker's element is replaced as its fix ages, so find and measure it in one go
         page.wait_for_function(
-            "() => { const m = document.querySelector('[data-testid=boat-marker]');"
-            " const r = m?.getBoundingClientRect(), b = document.querySelector('[data-testid=map]').getBoundingClientRect();"
-            " return r && r.width > 0 && r.left >= b.left && r.right <= b.right && r.top >= b.top && r.bottom <= b.bottom; }",
+            "() => { const q = (id) => document.querySelector(`[data-testid=${id}]`)?.getBoundingClientRect();"
+            " const r = q('boat-marker'), b = q('map');"
+            " return r && r.width > 0 && r.left >= b.left && r.right <= b.right"
+            " && r.top >= b.top && r.bottom <= b.bottom; }",
             timeout=5000,
         )
 
