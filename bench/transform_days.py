@@ -41,14 +41,16 @@ class Move:
     shift_s: float
 
 
-# A site per move, each a real sperm-whale ground: the Azores, Andenes (69 N, north of the Arctic circle),
-# Kaikoura (southern hemisphere) and Taveuni, Fiji (1.6 km west of the antimeridian,
-# turned to travel east across it).
+# A site per move, each a real sperm-whale ground and every moved DSWP whale position at sea (Natural Earth 50 m
+# land, as the console draws it): the Azores, off Andenes at the Bleik canyon (69 N, north of the Arctic circle),
+# Kaikoura (southern hemisphere) and the Koro Sea, Fiji (1.6 km west of the antimeridian, turned to travel east
+# across it). Andenes and Fiji were first placed on Andoya's and Taveuni's shores (half and a fifth of the whale
+# positions on land); the simulation does not know land, so only the map showed it.
 MOVES = (
     Move("azores-rot90", 90.0, False, -28.6, 38.4, 0.0),
-    Move("andenes-mirror", 0.0, True, 16.0, 69.3, 3600.0),
+    Move("andenes-mirror", 0.0, True, 15.6, 69.4, 3600.0),
     Move("kaikoura-rot200-mirror", 200.0, True, 173.7, -42.5, -5000.0),
-    Move("fiji-antimeridian-rot260", 260.0, False, 179.985, -16.8, 86400.0),
+    Move("fiji-antimeridian-rot260", 260.0, False, 179.985, -17.3, 86400.0),
 )
 
 

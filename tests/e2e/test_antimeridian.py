@@ -1,10 +1,10 @@
-"""The console off Taveuni, Fiji, where the boat crosses 180 deg: the map draws it as one short track.
+"""The console off Fiji, where the boat crosses 180 deg: the map draws it as one short track.
 
-The demo server replays the shared engineered-whale trace 2023-11-21 trace0 moved by bench/transform_days.py
-(the Fiji move, turned 260 deg) with its first whale fix at 179.9985 E, so the boat, which starts about 100 m east of
-the whale fix, begins 35 m west of the antimeridian and steams east across it within about a minute of trace time.
-Before the map placed longitudes near its view, the boat track was drawn round the world and half the data was off
-screen.
+The demo server replays the shared engineered-whale trace 2023-11-21 trace0 moved by bench/transform_days.py (the
+Fiji move, turned 260 deg, in the Koro Sea) with its first whale fix at 179.9985 E, so the boat, which starts about
+100 m east of the whale fix, begins 35 m west of the antimeridian and steams east across it within about a minute of
+trace time. Before the map placed longitudes near its view, the boat track was drawn round the world and half the data
+was off screen.
 """
 
 from __future__ import annotations
