@@ -100,6 +100,13 @@ describe("base-map polygons", () => {
     const aus: Position[] = [[113, -22], [153, -28], [146, -39], [115, -34], [113, -22]];
     const ausPlaced = placePolygon([aus], -61.4)[0].map((p) => p[0]);
     assert.equal(Math.max(...ausPlaced) - Math.min(...ausPlaced), 40);
+    // a hole is kept inside its polygon across 180 deg: an island with a lake, both crossing the line
+    const island: Position[] = [[179.9, -17], [-179.9, -17], [-179.9, -17.2], [179.9, -17.2], [179.9, -17]];
+    const lake: Position[] = [[-179.95, -17.05], [179.95, -17.05], [179.95, -17.15], [-179.95, -17.15], [-179.95, -17.05]];
+    const [outerPlaced, lakePlaced] = placePolygon([island, lake], -61.4);
+    const lakeLons = lakePlaced.map((p) => p[0]), outerLons = outerPlaced.map((p) => p[0]);
+    assert.ok(Math.min(...lakeLons) > Math.min(...outerLons) && Math.max(...lakeLons) < Math.max(...outerLons),
+      `${lakeLons} inside ${outerLons}`);
     // a polygon in the reference's half of the world is returned with its numbers exact
     assert.deepEqual(placePolygon([square(-62)], -61.4), [square(-62)]);
   });

@@ -22,13 +22,13 @@ export function anchorRef(ref: number, centre: number): number {
 }
 
 /**
- * A GeoJSON ring ([lon, lat] positions) made continuous: each longitude is the copy nearest the one before it.
- * Returns null for a ring around a pole (Antarctica's), whose continuous longitudes end 360 deg from where they
- * start: such a ring is only closed in its wrapped form, so it is kept as it is.
+ * A GeoJSON ring ([lon, lat] positions) made continuous: each longitude is the copy nearest the one before it, the
+ * first the copy nearest `start` when given. Returns null for a ring around a pole (Antarctica's), whose continuous
+ * longitudes end 360 deg from where they start: such a ring is only closed in its wrapped form, so it is kept as it is.
  */
-export function continuousRing(ring: Position[]): Position[] | null {
+export function continuousRing(ring: Position[], start: number | null = null): Position[] | null {
   const out: Position[] = [];
-  let prev: number | null = null;
+  let prev: number | null = start;
   for (const p of ring) {
     const lon: number = prev === null ? p[0] : nearLon(p[0], prev);
     out.push([lon, ...p.slice(1)]);
@@ -40,11 +40,16 @@ export function continuousRing(ring: Position[]): Position[] | null {
   return out;
 }
 
-/** A polygon's rings made continuous and moved by one 360 k so that its outer ring's middle is nearest `ref`. */
+/**
+ * A polygon's rings made continuous (its holes next to its outer ring) and moved by one 360 k so that its outer
+ * ring's middle is nearest `ref`.
+ */
 export function placePolygon(rings: Position[][], ref: number): Position[][] {
-  const cont = rings.map(continuousRing);
-  if (rings.length === 0 || cont.some((r) => r === null)) return rings;
-  const outer = cont[0] as Position[];
+  if (rings.length === 0) return rings;
+  const outer = continuousRing(rings[0]);
+  if (outer === null || outer.length === 0) return rings;
+  const cont = [outer, ...rings.slice(1).map((r) => continuousRing(r, outer[0][0]))];
+  if (cont.some((r) => r === null)) return rings;
   let w = Infinity, e = -Infinity;
   for (const p of outer) { w = Math.min(w, p[0]); e = Math.max(e, p[0]); }
   if (!Number.isFinite(w)) return rings;
@@ -69,7 +74,8 @@ export function placeGeometry(g: Geometry, ref: number): Geometry {
 
 /** Every feature's geometry placed near `ref` (placeGeometry); properties kept. */
 export function placeFeatures(fc: FeatureCollection, ref: number): FeatureCollection {
-  return { ...fc, features: fc.features.map((f) => (f.geometry ? { ...f, geometry: placeGeometry(f.geometry, ref) } : f)) };
+  const features = fc.features.map((f) => (f.geometry ? { ...f, geometry: placeGeometry(f.geometry, ref) } : f));
+  return { ...fc, features };
 }
 
 /** East-west extent (degrees) of longitudes as drawn; 0 for none. */

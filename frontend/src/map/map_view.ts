@@ -143,8 +143,8 @@ export class MapView {
 
   private context(state: ConsoleState | null, now: number | null): RenderContext {
     const s = state ?? initialState();
-    return { state: s, now, stale: staleness(s, now), map: this.map, palette: this.palette, ll: (lat, lon) => this.ll(lat, lon),
-      refLon: this.refLon };
+    return { state: s, now, stale: staleness(s, now), map: this.map, palette: this.palette,
+      ll: (lat, lon) => this.ll(lat, lon), refLon: this.refLon };
   }
 
   /** Where a WGS84 position is drawn: its longitude's copy nearest the reference (lon_frame.ts). */

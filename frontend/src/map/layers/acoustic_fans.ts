@@ -91,11 +91,11 @@ export class AcousticFansLayer implements MapLayer {
       for (const b of [b1, b2]) {
         if (std !== null && std > 0) {
           const half = Math.min(this.p.maxHalfWidthDeg, Math.max(this.p.minHalfWidthDeg, std));
-          L.polygon(wedge(lat, lon, b, half, this.p.lengthM).map((p) => ctx.ll(...p)), { renderer: this.renderers.data, interactive: false,
-            ...this.style(ctx, opacity, true, newest) }).addTo(g);
+          L.polygon(wedge(lat, lon, b, half, this.p.lengthM).map((p) => ctx.ll(...p)), { renderer: this.renderers.data,
+            interactive: false, ...this.style(ctx, opacity, true, newest) }).addTo(g);
         } else {
-          L.polyline([ctx.ll(lat, lon), ctx.ll(...destination(lat, lon, b, this.p.lengthM))], { renderer: this.renderers.data,
-            interactive: false, ...this.style(ctx, opacity, false, newest) }).addTo(g);
+          L.polyline([ctx.ll(lat, lon), ctx.ll(...destination(lat, lon, b, this.p.lengthM))], {
+            renderer: this.renderers.data, interactive: false, ...this.style(ctx, opacity, false, newest) }).addTo(g);
         }
       }
     }

@@ -58,8 +58,8 @@ export class OperatingAreaLayer implements MapLayer {
       at ??= area.polygon.reduce((a, b) => (b[0] > a[0] ? b : a));
     }
     if (at !== null) {
-      L.marker(ctx.ll(...at), { interactive: false, keyboard: false, icon: L.divIcon({ className: "area-label", iconSize: undefined,
-        html: `<span data-testid="area-label">${text}</span>` }) }).addTo(this.layer);
+      L.marker(ctx.ll(...at), { interactive: false, keyboard: false, icon: L.divIcon({ className: "area-label",
+        iconSize: undefined, html: `<span data-testid="area-label">${text}</span>` }) }).addTo(this.layer);
     }
   }
 

@@ -19,7 +19,8 @@ export class RangeRingsLayer implements MapLayer {
   update(ctx: RenderContext): void {
     const boat = ctx.state.boat;
     const zoom = ctx.map.getZoom();
-    const key = boat ? `${boat.lat.toFixed(5)},${boat.lon.toFixed(5)},${zoom},${ctx.stale.boat},${ctx.palette.version},${ctx.refLon}` : "";
+    const key = boat
+      ? `${boat.lat.toFixed(5)},${boat.lon.toFixed(5)},${zoom},${ctx.stale.boat},${ctx.palette.version},${ctx.refLon}` : "";
     if (key === this.key) return;
     this.key = key;
     this.layer.clearLayers();
