@@ -9,9 +9,11 @@ import csv
 import io
 import json
 from collections.abc import Iterable
+from itertools import pairwise
 from typing import Any
 
 from rendezvous.app.pipeline_types import StoredEvent
+from rendezvous.core.geo import lon_delta_deg
 
 BBox = tuple[float, float, float, float]  # min lon, min lat, max lon, max lat
 
@@ -131,18 +133,45 @@ def to_geojson(events: Iterable[StoredEvent]) -> dict[str, Any]:
     return {"type": "FeatureCollection", "features": feats}
 
 
+def cut_at_antimeridian(points: list[list[float]]) -> list[list[list[float]]]:
+    """A [[t, lon, lat, ...], ...] track in parts that never cross 180 deg: at each crossing (consecutive longitudes
+    more than 180 deg apart) one part ends at the line and the next starts there, with the latitude and time
+    interpolated (RFC 7946 section 3.1.9). Extra columns (altitude) are dropped at the two inserted points."""
+    if not points:
+        return []
+    parts: list[list[list[float]]] = [[points[0]]]
+    for a, b in pairwise(points):
+        if abs(b[1] - a[1]) > 180.0:
+            d = lon_delta_deg(b[1], a[1])  # the short way, east > 0
+            edge = 180.0 if d > 0 else -180.0  # the line on a's side
+            frac = (edge - a[1]) / d if d != 0 else 0.0
+            lat, t = a[2] + frac * (b[2] - a[2]), a[0] + frac * (b[0] - a[0])
+            parts[-1].append([t, edge, lat])
+            parts.append([[t, -edge, lat]])
+        parts[-1].append(b)
+    return parts
+
+
 def track_geojson(points: list[list[float]], kind: str, encounter: str) -> dict[str, Any]:
-    """A track as one LineString feature (times in properties)."""
-    coords = [[p[1], p[2]] for p in points]
+    """A track as one feature, times in properties: a LineString, or across 180 deg a MultiLineString cut at the
+    line (cut_at_antimeridian) whose `times` are one list per part."""
+    parts = cut_at_antimeridian(points)
+    if not parts:
+        return {"type": "FeatureCollection", "features": []}
+    lines = [[[p[1], p[2]] for p in part] for part in parts]
+    times = [[p[0] for p in part] for part in parts]
+    geometry: dict[str, Any] = (
+        {"type": "LineString", "coordinates": lines[0]}
+        if len(parts) == 1
+        else {"type": "MultiLineString", "coordinates": lines}
+    )
     return {
         "type": "FeatureCollection",
         "features": [
             {
                 "type": "Feature",
-                "geometry": {"type": "LineString", "coordinates": coords},
-                "properties": {"track": kind, "encounter": encounter, "times": [p[0] for p in points]},
+                "geometry": geometry,
+                "properties": {"track": kind, "encounter": encounter, "times": times[0] if len(parts) == 1 else times},
             }
-        ]
-        if coords
-        else [],
+        ],
     }

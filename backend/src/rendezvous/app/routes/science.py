@@ -110,7 +110,12 @@ def decisions(
     return {"events": rows(evs), "next_seq": cursor}
 
 
-@router.get("/tracks/{kind}", summary="The boat or UAV track: [[t, lon, lat(, alt_m)]], CSV or a GeoJSON LineString")
+@router.get(
+    "/tracks/{kind}",
+    summary="The boat or UAV track: [[t, lon, lat(, alt_m)]], CSV or a GeoJSON LineString",
+    description="In GeoJSON a track across 180 deg is a MultiLineString cut at the line (RFC 7946 section 3.1.9), "
+    "its `times` one list per part.",
+)
 def tracks(
     name: NameP,
     kind: Literal["boat", "uav"],
