@@ -22,6 +22,7 @@ from tests.integration import bench_module
 
 from .conftest import Server, free_port, open_guarded, start_server, stop_server, wait_healthy
 from .test_console import FIRST_DATA_TIMEOUT_MS, assert_stayed_local, login
+from .test_replay import open_replay, seek
 
 pytestmark = pytest.mark.e2e
 
@@ -103,6 +104,17 @@ def test_a_track_across_180_deg_is_drawn_short_with_the_boat_on_screen(
         assert hemispheres == {"E", "W"}, f"the view straddles 180 deg, labels {labels}"
         # the land there (Natural Earth's Vanua Levu crosses 180 deg) is whole; only Antarctica spans the world
         assert page.get_by_test_id("layer-coast").get_attribute("data-torn-polygons") == "1"
+
+        # the replay of the same encounter places it the same way: both ends of the track on the recorded map
+        open_replay(page)
+        _, t1 = page.evaluate("window.rendezvousReplayDebug.range()")
+        seek(page, t1)
+        page.wait_for_timeout(500)
+        rbox = page.get_by_test_id("replay-map").bounding_box()
+        for _, lon, lat in [track[0], track[-1]]:
+            xy = page.evaluate("([lat, lon]) => window.rendezvousReplayDebug.toPage(lat, lon)", [lat, lon])
+            assert rbox["x"] <= xy["x"] <= rbox["x"] + rbox["width"], f"replay: track point {lon} off the map"
+        page.screenshot(path=str(output_dir / "antimeridian-02-fiji-replay.png"))
         assert guard.page_errors == [], guard.page_errors
         assert_stayed_local(guard)
     finally:
