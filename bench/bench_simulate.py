@@ -32,6 +32,7 @@ OUT = REPO / "bench" / "results" / "simulate.json"
 DSWP = Path(os.environ.get("RENDEZVOUS_SHARED_DATA", REPO.parent / "shared" / "data")) / "traces" / "dswp"
 DAYS = ["2005-3-10_5733", "2008-3-26_5723", "2008-4-27_5698", "2008-5-2_5561", "2008-5-5_5560"]
 LONG = ["2008-5-2_5561", "2008-5-5_5560"]
+CORES = min(2, os.cpu_count() or 1)  # targets.md times "this kind of machine: 2 cores", whatever this one has
 TARGETS = {5: (91.5, 92.0, 98.0), 10: (96.6, 97.0, 99.5), 15: (98.3, 98.0, 100.0)}  # paper, floor, goal (%)
 
 
@@ -68,13 +69,13 @@ def speed(n_per_day: int) -> dict[str, Any]:
     trace_s = 0.0
     runs = 0
     for k, day in enumerate(LONG):
-        out = run_study(StudyConfig(DSWP, day, flight_time_min=10.0, runs=n_per_day, seed=100 + k))
+        out = run_study(StudyConfig(DSWP, day, flight_time_min=10.0, runs=n_per_day, seed=100 + k), CORES)
         trace_s += sum(r["end_t"] - r["start_t"] for r in out["runs"])
         runs += len(out["runs"])
     wall = time.perf_counter() - t0
     cpu = _cpu_s() - cpu0
     steal1 = _steal_s()
-    cores = min(2, os.cpu_count() or 1)
+    cores = CORES
     stolen = None if steal0 is None or steal1 is None else steal1 - steal0
     return {
         "runs": runs,
@@ -100,7 +101,7 @@ def success(n_per_day: int, minutes_list: list[int]) -> dict[str, Any]:
         ok = total = empty = flights = 0
         per_day = {}
         for k, day in enumerate(DAYS):
-            out = run_study(StudyConfig(DSWP, day, flight_time_min=float(minutes), runs=n_per_day, seed=10 * k))
+            out = run_study(StudyConfig(DSWP, day, flight_time_min=float(minutes), runs=n_per_day, seed=10 * k), CORES)
             whale = WhaleTruth.load(DSWP, day)
             hits = [recompute(r, whale, 200.0) for r in out["runs"]]
             assert hits == [r["success"] for r in out["runs"]], "reported success differs from the tracks"

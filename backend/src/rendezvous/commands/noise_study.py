@@ -37,7 +37,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=int, default=0, help="study seed")
     p.add_argument("--flight-time-min", type=float, default=10.0, help="UAV flight time per battery, minutes")
     p.add_argument("--out", type=Path, required=True, help="output JSON")
-    p.add_argument("--workers", type=int, default=None, help="worker processes (default: min(2, CPUs))")
+    p.add_argument("--workers", type=int, default=None, help="worker processes (default: one per CPU it may use)")
 
 
 def trace_names(trace_dir: Path, names: list[str] | None) -> list[str]:

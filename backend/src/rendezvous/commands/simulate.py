@@ -34,7 +34,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--rendezvous-radius-m", type=float, default=200.0, help="rendezvous radius, metres")
     p.add_argument("--first-surfacing", type=int, default=0, help="index of the first of the three surfacings")
     p.add_argument("--uav-model", choices=("fast", "mavlink"), default="fast", help="UAV model (default fast)")
-    p.add_argument("--workers", type=int, default=None, help="worker processes (default: min(2, CPUs))")
+    p.add_argument("--workers", type=int, default=None, help="worker processes (default: one per CPU it may use)")
 
 
 def study_config(args: argparse.Namespace) -> StudyConfig:
@@ -79,12 +79,21 @@ def _worker(job: tuple[StudyConfig, int]) -> dict[str, Any]:
         return run_one(cfg, whale, run, uav_factory=uav_factory(cfg))
 
 
+def available_cpus() -> int:
+    """CPUs this process may run on (its affinity mask, e.g. under a container's or taskset's limit)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):  # no affinity call on this platform
+        return max(1, os.cpu_count() or 1)
+
+
 def run_study(cfg: StudyConfig, workers: int | None = None) -> dict[str, Any]:
-    """All runs of a study and the summary, in the contracts.md shape."""
+    """All runs of a study and the summary, in the contracts.md shape; `workers` processes (default: one per
+    available CPU, each with one BLAS thread), which does not change the output."""
     whale = WhaleTruth.load(cfg.trace_dir, cfg.prefix)
     whale.study_windows(cfg.first_surfacing)  # fail early if the trace is too short
     jobs = [(cfg, r) for r in range(cfg.runs)]
-    n = max(1, min(workers or min(2, os.cpu_count() or 1), len(jobs)))
+    n = max(1, min(workers or available_cpus(), len(jobs)))
     if cfg.uav_model == "mavlink":
         n = 1  # one loopback vehicle at a time
     if n == 1:
