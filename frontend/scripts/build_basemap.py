@@ -40,12 +40,22 @@ class BasemapError(Exception):
 
 @dataclass(frozen=True)
 class BBox:
-    """Bounding box in WGS84 degrees."""
+    """Bounding box in WGS84 degrees. A west east of its east is a box across 180 deg (GeoJSON's convention,
+    RFC 7946 section 5.2), for a boat off Fiji or in the Aleutians."""
 
     west: float
     south: float
     east: float
     north: float
+
+    @property
+    def crosses_180(self) -> bool:
+        return self.west > self.east
+
+    @property
+    def east_unwrapped(self) -> float:
+        """The east edge continuing past 180 deg (e.g. -179.5 -> 180.5) for a box across it."""
+        return self.east + 360.0 if self.crosses_180 else self.east
 
     @classmethod
     def parse(cls, text: str) -> BBox:
@@ -59,8 +69,15 @@ class BBox:
         return cls(west, south, east, north).checked()
 
     def checked(self) -> BBox:
-        if not (-180.0 <= self.west < self.east <= 180.0 and -90.0 <= self.south < self.north <= 90.0):
+        lons_ok = -180.0 <= self.west <= 180.0 and -180.0 <= self.east <= 180.0 and self.west != self.east
+        if not (lons_ok and -90.0 <= self.south < self.north <= 90.0):
             raise BasemapError(f"bbox out of range or empty: {self}")
+        if self.crosses_180 and self.east_unwrapped - self.west >= 180.0:
+            width = self.east_unwrapped - self.west
+            raise BasemapError(
+                f"bbox west {self.west} is east of its east {self.east}: a box across 180 deg {width:.0f} deg wide;"
+                " are west and east swapped?"
+            )
         return self
 
 
@@ -156,6 +173,10 @@ def extract(data_dir: Path, res: str, box: BBox) -> tuple[list[dict[str, object]
         if not p.is_file():
             raise BasemapError(f"missing GSHHG file {p}")
     raw = np.memmap(dat, dtype="<f4", mode="r")
+    # across 180 deg, clip in a frame whose longitudes run on past 180 (the box's east edge unwrapped); GSHHG's rings
+    # lie within [-180, 180] without jumps, so each is moved whole to its copy nearest the box
+    frame = BBox(box.west, box.south, box.east_unwrapped, box.north)
+    mid = (frame.west + frame.east) / 2.0
     features: list[dict[str, object]] = []
     vertices = 0
     for row in read_meta(meta):
@@ -164,12 +185,17 @@ def extract(data_dir: Path, res: str, box: BBox) -> tuple[list[dict[str, object]
         if row.offset % 8 or row.nbytes != row.npoints * 8 or (row.offset + row.nbytes) > raw.size * 4:
             raise BasemapError(f"{meta.name}: polygon {row.poly_id} has an inconsistent offset/size")
         ring = np.asarray(raw[row.offset // 4 : (row.offset + row.nbytes) // 4], dtype=np.float64).reshape(-1, 2)
-        if ring[:, 0].max() < box.west or ring[:, 0].min() > box.east:
+        if box.crosses_180:
+            ring_mid = (ring[:, 0].max() + ring[:, 0].min()) / 2.0
+            ring = ring + np.array([360.0 * round((mid - ring_mid) / 360.0), 0.0])
+        if ring[:, 0].max() < frame.west or ring[:, 0].min() > frame.east:
             continue
-        clipped = clip_ring(ring, box)
+        clipped = clip_ring(ring, frame)
         if len(clipped) < 4:
             continue
         coords = np.round(clipped, DECIMALS)
+        if box.crosses_180:  # back to [-180, 180]; the console makes such a ring continuous again
+            coords[:, 0] = np.where(coords[:, 0] > 180.0, coords[:, 0] - 360.0, coords[:, 0])
         vertices += len(coords) - 1
         features.append(
             {

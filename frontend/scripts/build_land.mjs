@@ -40,8 +40,17 @@ function ringBox(ring) {
   return { w, s, e, n };
 }
 
+// The window's longitude spans: one, or two when it crosses 180 deg (its west east of its east, RFC 7946, or grown
+// past +-180 by the margin).
+function lonSpans(win) {
+  if (win.east - win.west >= 360) return [[-180, 180]];
+  const w = ((win.west + 540) % 360) - 180, e = ((win.east + 540) % 360) - 180;
+  return w <= e ? [[w, e]] : [[w, 180], [-180, e]];
+}
+
 function overlaps(a, win) {
-  return !(a.e < win.west || a.w > win.east || a.n < win.south || a.s > win.north);
+  if (a.n < win.south || a.s > win.north) return false;
+  return lonSpans(win).some(([w, e]) => !(a.e < w || a.w > e));
 }
 
 function main() {
@@ -51,8 +60,9 @@ function main() {
   const decimals = Number(cfg.land_decimals ?? 3);
   const margin = Number(cfg.land_margin_deg ?? 0);
   const b = cfg.bbox ?? { west: -180, south: -90, east: 180, north: 90 };
+  const east = b.east < b.west ? b.east + 360 : b.east; // a bbox across 180 deg
   const win = margin > 0
-    ? { west: b.west - margin, south: b.south - margin, east: b.east + margin, north: b.north + margin }
+    ? { west: b.west - margin, south: b.south - margin, east: east + margin, north: b.north + margin }
     : { west: -180, south: -90, east: 180, north: 90 };
   const topo = JSON.parse(readFileSync(require.resolve("world-atlas/land-50m.json"), "utf8"));
   const land = feature(topo, topo.objects.land);

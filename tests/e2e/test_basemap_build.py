@@ -87,7 +87,7 @@ def test_extractor_clips_to_a_custom_box(tmp_path: Path) -> None:
     assert any(f["properties"]["clipped"] for f in coast["features"])
 
 
-@pytest.mark.parametrize("bbox", ["1,2,3", "-60,13,-61,18", "a,b,c,d"])
+@pytest.mark.parametrize("bbox", ["1,2,3", "-60,13,-61,18", "-61,18,-60,13", "a,b,c,d", "181,13,182,18"])
 def test_extractor_rejects_a_bad_box_in_one_line(tmp_path: Path, bbox: str) -> None:
     res = subprocess.run(
         [sys.executable, str(SCRIPT), f"--bbox={bbox}", "--out", str(tmp_path / "x")],
@@ -98,3 +98,57 @@ def test_extractor_rejects_a_bad_box_in_one_line(tmp_path: Path, bbox: str) -> N
     )
     assert res.returncode == 2
     assert len(res.stderr.strip().splitlines()) == 1 and "Traceback" not in res.stderr
+
+
+def test_extractor_takes_a_box_across_the_antimeridian(tmp_path: Path) -> None:
+    """West east of east is a box across 180 deg (RFC 7946): Taveuni and Vanua Levu's east end, off Fiji. Every
+    vertex is inside the box on one side of the line or the other, in [-180, 180], with land on both sides."""
+    out = tmp_path / "fiji"
+    res = subprocess.run(
+        [sys.executable, str(SCRIPT), "--bbox=179.6,-17.2,-179.6,-16.1", "--out", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
+    assert res.returncode == 0, res.stderr
+    coast = json.loads((out / "coast.geojson").read_text())
+    assert coast["bbox"] == [179.6, -17.2, -179.6, -16.1]
+    lons = [p[0] for f in coast["features"] for p in f["geometry"]["coordinates"][0]]
+    lats = [p[1] for f in coast["features"] for p in f["geometry"]["coordinates"][0]]
+    assert all(179.6 - 1e-9 <= x <= 180.0 or -180.0 <= x <= -179.6 + 1e-9 for x in lons)
+    assert all(-17.2 - 1e-9 <= y <= -16.1 + 1e-9 for y in lats)
+    assert any(x > 179.9 for x in lons) and any(x < -179.9 for x in lons), "land on both sides of the line"
+    big = [f for f in coast["features"] if f["properties"]["level"] == 1 and f["properties"]["area_km2"] > 400]
+    assert big, "Taveuni (470 km2) and Vanua Levu are in the box"
+    manifest = json.loads((out / "coast.manifest.json").read_text())
+    assert manifest["bbox"] == {"west": 179.6, "south": -17.2, "east": -179.6, "north": -16.1}
+
+
+def test_land_window_across_the_antimeridian(tmp_path: Path) -> None:
+    """Natural Earth land kept within a window across 180 deg (land_margin_deg > 0): Fiji's islands on both sides of
+    the line; before, a window whose west is east of its east kept only the world-spanning rings."""
+    cfg = tmp_path / "fiji.json"
+    cfg.write_text(
+        json.dumps(
+            {
+                "bbox": {"west": 178.5, "south": -18.0, "east": -178.5, "north": -15.8},
+                "land_margin_deg": 1,
+                "land_decimals": 3,
+            }
+        )
+    )
+    res = subprocess.run(
+        ["node", str(REPO / "frontend" / "scripts" / "build_land.mjs"), "--config", str(cfg), "--out", str(tmp_path)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+        cwd=REPO / "frontend",
+    )
+    assert res.returncode == 0, res.stderr
+    polys = json.loads((tmp_path / "land50m.geojson").read_text())["features"][0]["geometry"]["coordinates"]
+    boxes = [_ring_box(p[0]) for p in polys if _ring_box(p[0])[2] - _ring_box(p[0])[0] < 180]
+    assert any(b[0] >= 177.0 for b in boxes) and any(b[2] <= -178.0 for b in boxes), boxes
+    assert all(b[0] >= 177.0 or b[2] <= -177.0 for b in boxes), "only land near the window"
+    assert all(-20.0 <= b[1] and b[3] <= -14.0 for b in boxes), "polygons overlapping the window, not beyond"

@@ -77,8 +77,9 @@ export class BasemapLayer implements MapLayer {
     this.coast?.addTo(this.layer);
     const b = this.manifest?.bbox;
     if (this.coast !== null && b) {
-      const shift = nearLon((b.west + b.east) / 2, c.refLon) - (b.west + b.east) / 2;
-      this.coastBounds = L.latLngBounds([b.south, b.west + shift], [b.north, b.east + shift]);
+      const east = b.east < b.west ? b.east + 360 : b.east; // a box across 180 deg (west east of east)
+      const shift = nearLon((b.west + east) / 2, c.refLon) - (b.west + east) / 2;
+      this.coastBounds = L.latLngBounds([b.south, b.west + shift], [b.north, east + shift]);
     }
   }
 
