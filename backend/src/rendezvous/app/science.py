@@ -136,7 +136,8 @@ def to_geojson(events: Iterable[StoredEvent]) -> dict[str, Any]:
 def cut_at_antimeridian(points: list[list[float]]) -> list[list[list[float]]]:
     """A [[t, lon, lat, ...], ...] track in parts that never cross 180 deg: at each crossing (consecutive longitudes
     more than 180 deg apart) one part ends at the line and the next starts there, with the latitude and time
-    interpolated (RFC 7946 section 3.1.9). Extra columns (altitude) are dropped at the two inserted points."""
+    interpolated (RFC 7946 section 3.1.9); a point already on the line is not doubled. Extra columns (altitude) are
+    dropped at the inserted points."""
     if not points:
         return []
     parts: list[list[list[float]]] = [[points[0]]]
@@ -144,10 +145,11 @@ def cut_at_antimeridian(points: list[list[float]]) -> list[list[list[float]]]:
         if abs(b[1] - a[1]) > 180.0:
             d = lon_delta_deg(b[1], a[1])  # the short way, east > 0
             edge = 180.0 if d > 0 else -180.0  # the line on a's side
-            frac = (edge - a[1]) / d if d != 0 else 0.0
+            frac = min(1.0, max(0.0, (edge - a[1]) / d)) if d != 0 else 0.0
             lat, t = a[2] + frac * (b[2] - a[2]), a[0] + frac * (b[0] - a[0])
-            parts[-1].append([t, edge, lat])
-            parts.append([[t, -edge, lat]])
+            if a[1] != edge:
+                parts[-1].append([t, edge, lat])
+            parts.append([] if b[1] == -edge else [[t, -edge, lat]])
         parts[-1].append(b)
     return parts
 
