@@ -194,8 +194,9 @@ def extract(data_dir: Path, res: str, box: BBox) -> tuple[list[dict[str, object]
         if len(clipped) < 4:
             continue
         coords = np.round(clipped, DECIMALS)
-        if box.crosses_180:  # back to [-180, 180]; the console makes such a ring continuous again
-            coords[:, 0] = np.where(coords[:, 0] > 180.0, coords[:, 0] - 360.0, coords[:, 0])
+        if box.crosses_180:  # back to [-180, 180]: a ring east of the line whole (its edge on it at -180)
+            lon = coords[:, 0]
+            coords[:, 0] = lon - 360.0 if lon.min() >= 180.0 else np.where(lon > 180.0, lon - 360.0, lon)
         vertices += len(coords) - 1
         features.append(
             {
