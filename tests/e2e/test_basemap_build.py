@@ -9,6 +9,7 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+from itertools import pairwise
 from pathlib import Path
 from typing import Any
 
@@ -121,7 +122,7 @@ def test_extractor_takes_a_box_across_the_antimeridian(tmp_path: Path) -> None:
     assert any(x > 179.9 for x in lons) and any(x < -179.9 for x in lons), "land on both sides of the line"
     for f in coast["features"]:  # each ring on one side: none jumps across the world
         ring = f["geometry"]["coordinates"][0]
-        assert all(abs(b[0] - a[0]) <= 180.0 for a, b in zip(ring, ring[1:], strict=False))
+        assert all(abs(b[0] - a[0]) <= 180.0 for a, b in pairwise(ring))
     big = [f for f in coast["features"] if f["properties"]["level"] == 1 and f["properties"]["area_km2"] > 400]
     assert big, "Taveuni (470 km2) and Vanua Levu are in the box"
     manifest = json.loads((out / "coast.manifest.json").read_text())
