@@ -108,6 +108,23 @@ def _read_stdin(link: VehicleLink) -> None:
         link.post(functools.partial(_apply_posted, cmd))
 
 
+class SignalStop:
+    """The vehicle's stop flag, set by SIGTERM: a plain attribute, no lock. The demo ends its vehicle with
+    terminate() and Linux sends another SIGTERM when the demo dies (PR_SET_PDEATHSIG). A handler calling
+    threading.Event.set() deadlocked when the second signal ran it again while the first held the event's lock: the
+    vehicle then outlived its demo, asleep for good (seen once, a gdb backtrace of an orphan left by a test run)."""
+
+    def __init__(self) -> None:
+        self.flag = False
+
+    def on_signal(self, signum: int, frame: object) -> None:
+        """Signal handler: safe to run again while it runs (it only stores True)."""
+        self.flag = True
+
+    def is_set(self) -> bool:
+        return self.flag
+
+
 def run(args: argparse.Namespace) -> int:
     _validate(args)
     config = VehicleConfig(
@@ -132,8 +149,8 @@ def run(args: argparse.Namespace) -> int:
         timer = threading.Timer(args.cut_link_at, lambda: link.post(lambda lk: apply_control(lk, {"cut_s": length})))
         timer.daemon = True
         timer.start()
-    stop = threading.Event()
-    signal.signal(signal.SIGTERM, lambda *_: stop.set())
+    stop = SignalStop()
+    signal.signal(signal.SIGTERM, stop.on_signal)
     if args.control_stdin:
         threading.Thread(target=_read_stdin, args=(link,), daemon=True).start()
     print(f"sim-vehicle {args.personality} on {args.connect} (system 1, component 1, MAVLink 2)", flush=True)

@@ -13,7 +13,7 @@ import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -39,6 +39,12 @@ DEFAULT_INTERVALS_S: dict[int, float] = {
     MSG_ATTITUDE: 0.25,
 }
 MIN_INTERVAL_S = 0.02
+
+
+class Stop(Protocol):
+    """What ends VehicleLink.run: a threading.Event, or sim_vehicle's SignalStop."""
+
+    def is_set(self) -> bool: ...
 
 
 @dataclass
@@ -262,7 +268,7 @@ class VehicleLink:
 
     # ------------------------------------------------------------ the loop
 
-    def run(self, stop: threading.Event, tick_s: float = 0.02, time_scale: float = 1.0) -> None:
+    def run(self, stop: Stop, tick_s: float = 0.02, time_scale: float = 1.0) -> None:
         """Serve until `stop` is set. Sleeps `tick_s` wall seconds per turn; the clock sets the pace."""
         last = self.clock()
         while not stop.is_set():
