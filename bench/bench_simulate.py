@@ -1,7 +1,7 @@
 """Closed-loop study benchmark: wall time of 60 runs of ~2 h, and the success table of targets.md.
 
 1. Speed: 60 runs on the two longest shared DSWP days (30 each, ~1.8 h of trace time per run), 10 min battery,
-   5 deg acoustic noise, all cores (2 here). targets.md: floor 600 s, goal 120 s.
+   5 deg acoustic noise, 2 workers (CORES: targets.md's machine). targets.md: floor 600 s, goal 120 s.
 2. Success: 40 runs per flight time (8 per whale-day on the 5 shared days) at 5 / 10 / 15 min, 5 deg noise,
    200 m radius; success recomputed here from the output tracks and the truth; runs airborne on an empty battery.
    targets.md: floor 92 / 97 / 98 %, goal 98 / 99.5 / 100 %, paper 91.5 / 96.6 / 98.3 %.
@@ -75,14 +75,13 @@ def speed(n_per_day: int) -> dict[str, Any]:
     wall = time.perf_counter() - t0
     cpu = _cpu_s() - cpu0
     steal1 = _steal_s()
-    cores = CORES
     stolen = None if steal0 is None or steal1 is None else steal1 - steal0
     return {
         "runs": runs,
         "wall_s": round(wall, 1),
         "cpu_s": round(cpu, 1),
-        "cores": cores,
-        "cpu_s_per_60_runs_per_core": round(cpu * 60.0 / runs / cores, 1),
+        "cores": CORES,
+        "cpu_s_per_60_runs_per_core": round(cpu * 60.0 / runs / CORES, 1),
         "stolen_share_of_cores": None if stolen is None else round(stolen / (wall * (os.cpu_count() or 1)), 3),
         "trace_h_per_run": round(trace_s / runs / 3600.0, 2),
         "wall_s_per_60_runs": round(wall * 60.0 / runs, 1),

@@ -28,7 +28,8 @@ from common import percentile, write_result
 CLIENTS, SECONDS = 30, 30
 
 
-async def _run(server: ServerProcess) -> list[float]:
+async def _run(server: ServerProcess) -> tuple[list[float], list[float]]:
+    """Latencies (s) of the measured batches' deliveries, and of the first (warm-up) batch's."""
     url = server.base.replace("http", "ws") + f"/ws?token={TOKENS['observer']}"
     sent: dict[str, float] = {}
     lat: list[float] = []

@@ -48,9 +48,9 @@ function lonSpans(win) {
   return w <= e ? [[w, e]] : [[w, 180], [-180, e]];
 }
 
-function overlaps(a, win) {
+function overlaps(a, win, spans) {
   if (a.n < win.south || a.s > win.north) return false;
-  return lonSpans(win).some(([w, e]) => !(a.e < w || a.w > e));
+  return spans.some(([w, e]) => !(a.e < w || a.w > e));
 }
 
 function main() {
@@ -64,6 +64,7 @@ function main() {
   const win = margin > 0
     ? { west: b.west - margin, south: b.south - margin, east: east + margin, north: b.north + margin }
     : { west: -180, south: -90, east: 180, north: 90 };
+  const spans = lonSpans(win);
   const topo = JSON.parse(readFileSync(require.resolve("world-atlas/land-50m.json"), "utf8"));
   const land = feature(topo, topo.objects.land);
   const factor = 10 ** decimals;
@@ -72,7 +73,7 @@ function main() {
   for (const f of land.features) {
     const polys = f.geometry.type === "MultiPolygon" ? f.geometry.coordinates : [f.geometry.coordinates];
     for (const poly of polys) {
-      if (!overlaps(ringBox(poly[0]), win)) continue;
+      if (!overlaps(ringBox(poly[0]), win, spans)) continue;
       const rings = poly.map((r) => roundRing(r, factor)).filter((r) => r.length >= 4);
       if (rings.length === 0) continue;
       vertices += rings.reduce((acc, r) => acc + r.length - 1, 0);

@@ -1,9 +1,9 @@
 import assert from "node:assert/strict";
 import { describe, it } from "node:test";
 import type { Position } from "geojson";
-import { destination, distanceM } from "../src/geo/geodesy";
+import { destination, distanceM, nearLon, wrapLon } from "../src/geo/geodesy";
 import {
-  ANCHOR_DEG, anchorRef, continuousRing, lonSpan, nearLon, placeFeatures, placePolygon, tornPolygons, wrapLon,
+  ANCHOR_DEG, anchorRef, continuousRing, lonSpan, placeFeatures, placePolygon, tornPolygons,
 } from "../src/map/lon_frame";
 import { insideArea, insidePolygon } from "../src/state/operating_area";
 import { initialState, reduce } from "../src/state/reducer";

@@ -20,6 +20,7 @@ import time
 import urllib.error
 import urllib.request
 from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from urllib.parse import urlsplit
@@ -60,6 +61,29 @@ class Server:
         if self.log_path is None or not self.log_path.is_file():
             return "(no server log)"
         return "\n".join(self.log_path.read_text(errors="replace").splitlines()[-n:])
+
+
+def local_server(log_path: Path) -> Server:
+    """A server to start on a free loopback port with fresh observer/operator tokens, its log at log_path (emptied)."""
+    server = Server(
+        f"http://127.0.0.1:{free_port()}",
+        f"obs-{secrets.token_urlsafe(12)}",
+        f"op-{secrets.token_urlsafe(12)}",
+        log_path,
+    )
+    log_path.unlink(missing_ok=True)
+    return server
+
+
+@contextmanager
+def serving(command: str, server: Server, data_dir: Path, extra: Sequence[str] = ()) -> Iterator[Server]:
+    """`rendezvous <command>` (start_server) running and healthy for the block, stopped after it."""
+    proc = start_server(command, server, data_dir, extra)
+    try:
+        wait_healthy(server, proc)
+        yield server
+    finally:
+        stop_server(proc)
 
 
 def free_port() -> int:
@@ -107,21 +131,8 @@ def demo_server(tmp_path_factory: pytest.TempPathFactory, output_dir: Path) -> I
         return
     if not (REPO / "frontend" / "dist" / "index.html").is_file():
         pytest.fail("frontend/dist/index.html missing: run `make setup` (cd frontend && npm ci && npm run build)")
-    port = free_port()
-    data_dir = tmp_path_factory.mktemp("demo-data")
-    server = Server(
-        f"http://127.0.0.1:{port}",
-        f"obs-{secrets.token_urlsafe(12)}",
-        f"op-{secrets.token_urlsafe(12)}",
-        output_dir / "demo-server.log",
-    )
-    server.log_path.unlink(missing_ok=True)  # type: ignore[union-attr]
-    proc = start_server("demo", server, data_dir)
-    try:
-        wait_healthy(server, proc)
+    with serving("demo", local_server(output_dir / "demo-server.log"), tmp_path_factory.mktemp("demo-data")) as server:
         yield server
-    finally:
-        stop_server(proc)
 
 
 def start_server(command: str, server: Server, data_dir: Path, extra: Sequence[str] = ()) -> subprocess.Popen[bytes]:

@@ -10,7 +10,6 @@ was off screen.
 from __future__ import annotations
 
 import re
-import secrets
 from collections.abc import Iterator
 from dataclasses import replace
 from pathlib import Path
@@ -20,7 +19,7 @@ import pytest
 
 from tests.integration import bench_module
 
-from .conftest import Server, free_port, open_guarded, start_server, stop_server, wait_healthy
+from .conftest import Server, local_server, open_guarded, serving
 from .test_console import FIRST_DATA_TIMEOUT_MS, assert_stayed_local, login
 from .test_replay import open_replay, seek
 
@@ -38,20 +37,10 @@ def fiji_server(shared_data: Path, tmp_path_factory: pytest.TempPathFactory, out
     move = replace(next(m for m in tf.MOVES if "antimeridian" in m.name), lon0=LON0, shift_s=0.0)
     traces = tmp_path_factory.mktemp("fiji-trace")
     name = tf.transform_day(shared_data / "traces" / "engineered-whale-2023-11", TRACE, traces, move, with_aoa=True)
-    server = Server(
-        f"http://127.0.0.1:{free_port()}",
-        f"obs-{secrets.token_urlsafe(12)}",
-        f"op-{secrets.token_urlsafe(12)}",
-        output_dir / "demo-fiji-server.log",
-    )
-    server.log_path.unlink(missing_ok=True)  # type: ignore[union-attr]
     extra = ["--trace-dir", str(traces), "--name", name, "--speed", "20", "--encounter", "fiji"]
-    proc = start_server("demo", server, tmp_path_factory.mktemp("fiji-data"), extra)
-    try:
-        wait_healthy(server, proc)
+    server = local_server(output_dir / "demo-fiji-server.log")
+    with serving("demo", server, tmp_path_factory.mktemp("fiji-data"), extra):
         yield server
-    finally:
-        stop_server(proc)
 
 
 def label_degrees(text: str) -> float:

@@ -38,6 +38,17 @@ def _inside(box: tuple[float, float, float, float], outer: tuple[float, float, f
     return outer[0] <= box[0] and outer[1] <= box[1] and box[2] <= outer[2] and box[3] <= outer[3]
 
 
+def _extract(bbox: str, out: Path, timeout: float = 120) -> subprocess.CompletedProcess[str]:
+    """Run the GSHHG extractor on `bbox` ('west,south,east,north') into `out`."""
+    return subprocess.run(
+        [sys.executable, str(SCRIPT), f"--bbox={bbox}", "--out", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        check=False,
+    )
+
+
 def test_coast_has_dominica_at_full_resolution() -> None:
     coast = _load("coast.geojson")
     manifest = _load("coast.manifest.json")
@@ -72,13 +83,7 @@ def test_natural_earth_land_is_world_wide_and_local() -> None:
 
 def test_extractor_clips_to_a_custom_box(tmp_path: Path) -> None:
     out = tmp_path / "bm"
-    res = subprocess.run(
-        [sys.executable, str(SCRIPT), "--bbox=-61.4,15.3,-61.2,15.5", "--out", str(out)],
-        capture_output=True,
-        text=True,
-        timeout=120,
-        check=False,
-    )
+    res = _extract("-61.4,15.3,-61.2,15.5", out)
     assert res.returncode == 0, res.stderr
     coast = json.loads((out / "coast.geojson").read_text())
     assert coast["features"], "the box across Dominica holds land"
@@ -90,13 +95,7 @@ def test_extractor_clips_to_a_custom_box(tmp_path: Path) -> None:
 
 @pytest.mark.parametrize("bbox", ["1,2,3", "-60,13,-61,18", "-61,18,-60,13", "a,b,c,d", "181,13,182,18"])
 def test_extractor_rejects_a_bad_box_in_one_line(tmp_path: Path, bbox: str) -> None:
-    res = subprocess.run(
-        [sys.executable, str(SCRIPT), f"--bbox={bbox}", "--out", str(tmp_path / "x")],
-        capture_output=True,
-        text=True,
-        timeout=60,
-        check=False,
-    )
+    res = _extract(bbox, tmp_path / "x", timeout=60)
     assert res.returncode == 2
     assert len(res.stderr.strip().splitlines()) == 1 and "Traceback" not in res.stderr
 
@@ -105,13 +104,7 @@ def test_extractor_takes_a_box_across_the_antimeridian(tmp_path: Path) -> None:
     """West east of east is a box across 180 deg (RFC 7946): Taveuni and Vanua Levu's east end, off Fiji. Every
     vertex is inside the box on one side of the line or the other, in [-180, 180], with land on both sides."""
     out = tmp_path / "fiji"
-    res = subprocess.run(
-        [sys.executable, str(SCRIPT), "--bbox=179.6,-17.2,-179.6,-16.1", "--out", str(out)],
-        capture_output=True,
-        text=True,
-        timeout=120,
-        check=False,
-    )
+    res = _extract("179.6,-17.2,-179.6,-16.1", out)
     assert res.returncode == 0, res.stderr
     coast = json.loads((out / "coast.geojson").read_text())
     assert coast["bbox"] == [179.6, -17.2, -179.6, -16.1]

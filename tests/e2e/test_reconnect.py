@@ -6,7 +6,6 @@ Uses its own `rendezvous serve` (no demo), fed real acoustic batches through POS
 from __future__ import annotations
 
 import json
-import secrets
 import time
 import urllib.request
 from pathlib import Path
@@ -14,7 +13,7 @@ from typing import Any
 
 import pytest
 
-from .conftest import PageGuard, Server, free_port, open_guarded, start_server, stop_server, wait_healthy
+from .conftest import PageGuard, Server, local_server, open_guarded, start_server, stop_server, wait_healthy
 from .test_console import assert_stayed_local, count, login, wait_count_above
 from .uav_steps import rest
 
@@ -66,13 +65,7 @@ def wait_fans(page: Any, server: Server, guard: PageGuard, floor: int, timeout_m
 
 
 def test_indicator_follows_a_server_restart(browser: Any, tmp_path: Path, output_dir: Path) -> None:
-    server = Server(
-        f"http://127.0.0.1:{free_port()}",
-        f"obs-{secrets.token_urlsafe(12)}",
-        f"op-{secrets.token_urlsafe(12)}",
-        output_dir / "serve-restart.log",
-    )
-    server.log_path.unlink(missing_ok=True)  # type: ignore[union-attr]
+    server = local_server(output_dir / "serve-restart.log")
     proc = start_server("serve", server, tmp_path / "data")
     context = None
     try:

@@ -10,7 +10,6 @@ from __future__ import annotations
 import signal
 import subprocess
 import threading
-import time
 
 from tests.integration.sim_vehicle_process import sim_vehicle
 
@@ -29,7 +28,6 @@ def test_the_stop_handler_is_a_flag_and_ends_the_loop() -> None:
 def test_two_sigterms_and_a_burst_end_the_process_at_once() -> None:
     for n in (2, 50):
         with sim_vehicle("arducopter", 14698) as v:
-            t0 = time.monotonic()
             for _ in range(n):
                 v.proc.send_signal(signal.SIGTERM)
             try:
@@ -37,4 +35,3 @@ def test_two_sigterms_and_a_burst_end_the_process_at_once() -> None:
             except subprocess.TimeoutExpired:
                 raise AssertionError(f"sim-vehicle still running 10 s after {n} SIGTERMs") from None
             assert code == 0, f"exit {code} after {n} SIGTERMs"
-            assert time.monotonic() - t0 < 10

@@ -11,8 +11,6 @@
 import type { FeatureCollection, Geometry, Position } from "geojson";
 import { nearLon } from "../geo/geodesy";
 
-export { nearLon, wrapLon } from "../geo/geodesy";
-
 /** How far (degrees) the view's centre may move from the reference before the reference follows it. */
 export const ANCHOR_DEG = 90;
 

@@ -20,7 +20,8 @@ import { RangeRingsLayer } from "./layers/range_rings";
 import { ReachLayer } from "./layers/reach";
 import { TargetsLayer } from "./layers/targets";
 import { UavLayer, UavTrackLayer } from "./layers/uav";
-import { anchorRef, nearLon, wrapLon } from "./lon_frame";
+import { nearLon, wrapLon } from "../geo/geodesy";
+import { anchorRef } from "./lon_frame";
 import type { ConfirmSpec } from "../control/confirm";
 import type { Belief, Candidate } from "../state/types";
 

@@ -9,7 +9,8 @@
 import L from "leaflet";
 import type { FeatureCollection } from "geojson";
 import type { MapLayer, RenderContext, Renderers } from "../layer";
-import { nearLon, placeFeatures, tornPolygons } from "../lon_frame";
+import { nearLon } from "../../geo/geodesy";
+import { placeFeatures, tornPolygons } from "../lon_frame";
 
 export interface CoastManifest {
   bbox: { west: number; south: number; east: number; north: number };

@@ -61,8 +61,8 @@ export class UavLayer implements MapLayer {
 }
 
 /** Split a track where consecutive points are more than `gapS` apart (separate flights); `ll` places a point. */
-export function splitFlights(track: TrackPoint[], gapS = 60,
-  ll: (lat: number, lon: number) => L.LatLngTuple = (lat, lon) => [lat, lon]): L.LatLngTuple[][] {
+export function splitFlights(track: TrackPoint[], gapS: number,
+  ll: (lat: number, lon: number) => L.LatLngTuple): L.LatLngTuple[][] {
   const out: L.LatLngTuple[][] = [];
   let cur: L.LatLngTuple[] = [];
   let lastT = -Infinity;
