@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import inspect
 from pathlib import Path
 from typing import Any
 
@@ -9,6 +10,7 @@ import pytest
 from fastapi.routing import APIRoute
 from fastapi.testclient import TestClient
 
+from rendezvous.app import auth as auth_module
 from tests.app.server_fixtures import NOW, TOKENS, auth, batch, make_app
 
 READ = {"operator", "observer", "science"}
@@ -130,3 +132,11 @@ def test_websocket_refuses_bad_tokens(client: Any) -> None:
             ws.receive_json()
     with client.websocket_connect(f"/ws?token={TOKENS['observer']}") as ws:
         assert ws.receive_json()["type"] == "snapshot"
+
+
+def test_role_checks_run_on_the_event_loop_not_in_the_thread_pool() -> None:
+    """FastAPI runs a plain-function dependency in its thread pool: one thread hop per request, measured as ~25 %
+    of the HTTP ingest rate under a burst (bench/bench_ingest.py). Every role check must stay a coroutine."""
+    for alias in (auth_module.ReadRole, auth_module.IngestRole, auth_module.OperatorRole, auth_module.AnyRole):
+        dep = alias.__metadata__[0].dependency
+        assert inspect.iscoroutinefunction(dep), alias

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import hmac
 import secrets
-from collections.abc import Callable
+from collections.abc import Awaitable, Callable
 from typing import Annotated, Any
 
 from fastapi import Depends, HTTPException, Request, status
@@ -53,10 +53,13 @@ def bearer(request: Request) -> str | None:
     return value.strip() if scheme.lower() == "bearer" and value.strip() else None
 
 
-def require(roles: frozenset[str]) -> Callable[[Request], str]:
-    """A FastAPI dependency that returns the caller's role or raises 401/403."""
+def require(roles: frozenset[str]) -> Callable[[Request], Awaitable[str]]:
+    """A FastAPI dependency that returns the caller's role or raises 401/403.
 
-    def dep(request: Request) -> str:
+    A coroutine although it awaits nothing: FastAPI runs a plain function dependency in its thread pool, a thread
+    hop on every request (a tenth of the event loop's time under an ingest burst)."""
+
+    async def dep(request: Request) -> str:
         tokens: Tokens = request.app.state.tokens
         role = tokens.role_of(bearer(request))
         if role is None:
