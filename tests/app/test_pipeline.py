@@ -1,10 +1,18 @@
-"""The pipeline loop: consumer order, emissions logged and seen downstream, rebuild without re-logging."""
+"""The pipeline loop: consumer order, emissions logged and seen downstream, rebuild without re-logging (and with
+the logging a crash left undone)."""
 
 from __future__ import annotations
 
+import json
+import math
+import time
 from pathlib import Path
 from typing import Any
 
+from sqlalchemy import select
+
+from rendezvous.adapters.store import EventStore
+from rendezvous.adapters.store_schema import events
 from rendezvous.app.clock import ManualClock
 from rendezvous.app.pipeline import MemoryLog, Pipeline
 from rendezvous.app.pipeline_types import Emission, StoredEvent
@@ -112,3 +120,81 @@ def test_consumer_failure_is_counted_not_fatal(tmp_path: Path) -> None:
     assert rt.drain()
     assert rt.health()["dispatch_errors"] == 1
     rt.stop()
+
+
+def _counts(rt: Runtime) -> list[tuple[int, int | None]]:
+    """(n, seq of the tick it was derived from) of every logged count."""
+    with rt.store.engine.connect() as conn:
+        rows = conn.execute(
+            select(events.c.payload, events.c.cause_seq).where(events.c.type == "count").order_by(events.c.seq)
+        ).all()
+    return [(json.loads(p)["n"], c) for p, c in rows]
+
+
+def test_restart_logs_the_emissions_of_inputs_a_crash_left_undispatched(tmp_path: Path) -> None:
+    """A process that dies with a dispatch backlog has logged inputs whose emissions were never logged. The restart
+    dispatches exactly those as live (emissions logged once, naming their input), without the observers."""
+    settings = make_settings(tmp_path)
+    rt = Runtime(settings, [Counter(), Watcher()], clock=ManualClock(), encounter="e", ticks=False)
+    rt.start()
+    ticks = [rt.store.append_async([("tick", float(i), {})], "e", notify=True).result()[0] for i in range(4)]
+    assert rt.drain()
+    # the backlog: logged and acknowledged, never handed to the dispatcher (as when the process dies first)
+    ticks += [rt.store.append_async([("tick", float(i), {})], "e").result()[0] for i in range(4, 7)]
+    rt.stop()
+    assert _counts(rt) == [(3, ticks[2])]
+
+    counter, watcher = Counter(), Watcher()
+    rt2 = Runtime(settings, [counter, watcher], clock=ManualClock(), encounter="e", ticks=False)
+    observed: list[str] = []
+    rt2.observers.append(lambda ev: observed.append(ev.type))
+    rt2.start()
+    assert (counter.n, watcher.seen) == (7, [3, 6])
+    assert _counts(rt2) == [(3, ticks[2]), (6, ticks[5])]  # the backlog's count, logged now
+    seen = [e.payload["n"] for e in rt2.store.query(types=["seen"])]
+    assert seen == [3, 6]  # the downstream consumer's emission too, once
+    assert observed == [], "a rebuild never reaches the observers (the proposal desk commands the UAV)"
+    rt2.stop()
+
+    rt3 = Runtime(settings, [Counter(), Watcher()], clock=ManualClock(), encounter="e", ticks=False)
+    rt3.start()
+    assert _counts(rt3) == [(3, ticks[2]), (6, ticks[5])], "a second restart logs nothing again"
+    rt3.stop()
+
+
+def test_a_log_of_inputs_only_gets_its_emissions_and_a_legacy_log_is_left_as_it_is(tmp_path: Path) -> None:
+    settings = make_settings(tmp_path)
+    store = EventStore(tmp_path)
+    store.append_many([("tick", float(i), {}) for i in range(3)], "imported")  # an imported trace: inputs only
+    # derived events logged before migration 0002 name no cause: nothing can be told, nothing is redone
+    store.append_many([("tick", 0.0, {}), ("count", 0.0, {"n": 99}), ("tick", 1.0, {})], "legacy")
+    assert store.dispatched_through("imported", frozenset({"count"})) == 0.0
+    assert store.dispatched_through("legacy", frozenset({"count"})) == math.inf
+    store.close()
+    for name, expected in (("imported", [3]), ("legacy", [99])):
+        rt = Runtime(settings, [Counter()], clock=ManualClock(), encounter=name, ticks=False)
+        rt.start()
+        assert [e.payload["n"] for e in rt.store.query(encounter=name, types=["count"])] == expected, name
+        rt.stop()
+
+
+def test_a_stop_with_a_backlog_leaves_it_to_the_next_start(tmp_path: Path) -> None:
+    """Past its grace the dispatcher is abandoned, not left failing on the closed store; the restart does the rest."""
+
+    class Slow(Counter):
+        def handle(self, event: StoredEvent) -> list[Emission]:
+            time.sleep(0.01)
+            return super().handle(event)
+
+    settings = make_settings(tmp_path)
+    rt = Runtime(settings, [Slow()], clock=ManualClock(), encounter="e", ticks=False)
+    rt.start()
+    rt.store.append_async([("tick", float(i), {}) for i in range(300)], "e", notify=True).result()
+    rt.stop(grace_s=0.2)
+    assert rt.dispatch_errors <= 1  # at most the event in hand when the store closed
+    before = len(_counts(rt))
+    assert before < 100, "the backlog was not cut short: the test proves nothing"
+    rt2 = Runtime(settings, [Counter()], clock=ManualClock(), encounter="e", ticks=False)
+    rt2.start()
+    assert [n for n, _ in _counts(rt2)] == list(range(3, 301, 3))
+    rt2.stop()

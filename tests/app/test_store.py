@@ -85,3 +85,27 @@ def test_migrations_upgrade_and_downgrade(tmp_path: Path) -> None:
     migrate(engine)
     assert "events" in inspect(engine).get_table_names()
     engine.dispose()
+
+
+def test_migration_0002_adds_cause_seq_and_keeps_the_rows(tmp_path: Path) -> None:
+    engine = create_engine(f"sqlite:///{tmp_path / 'rendezvous.sqlite3'}")
+    migrate(engine, "0001")
+    with engine.begin() as conn:
+        conn.exec_driver_sql("INSERT INTO encounters (name, kind, created_at) VALUES ('old', 'live', 0)")
+        conn.exec_driver_sql(
+            "INSERT INTO events (encounter_id, type, t, received_at, payload) VALUES (1, 'x', 1, 0, '{}')"
+        )
+    migrate(engine)
+    assert "cause_seq" in {c["name"] for c in inspect(engine).get_columns("events")}
+    engine.dispose()
+    store = EventStore(tmp_path)  # opens the upgraded file as the server would
+    assert [(e.seq, e.type) for e in store.query()] == [(1, "x")]
+    assert store.append("y", 2.0, {}, "old", cause_seq=1).seq == 2
+    assert store.dispatched_through("old", frozenset({"y"})) == 1.0
+    store.close()
+    engine = create_engine(f"sqlite:///{tmp_path / 'rendezvous.sqlite3'}")
+    migrate(engine, "0001", downgrade=True)
+    assert "cause_seq" not in {c["name"] for c in inspect(engine).get_columns("events")}
+    with engine.connect() as conn:
+        assert conn.exec_driver_sql("SELECT count(*) FROM events").scalar_one() == 2
+    engine.dispose()

@@ -1,4 +1,5 @@
-"""kill -9 while batches stream in: every acknowledged batch is in the log after the restart."""
+"""kill -9 while batches stream in: every acknowledged batch is in the log after the restart, and so is what the
+estimator derives from each."""
 
 from __future__ import annotations
 
@@ -56,7 +57,22 @@ def test_acknowledged_batches_survive_kill9(tmp_path: Path) -> None:
                 since = page["next_seq"]
         missing = [(s, src) for s, src in acked if stored.get(s) != src]
         assert missing == [], f"{len(missing)} acknowledged batches lost"
+        # the estimator logs one belief snapshot per batch: those the killed process never dispatched (its
+        # backlog) are logged by the restart, once each
+        snaps = _count(again, "belief_snapshot")
+        assert snaps == len(stored), f"{snaps} belief snapshots for {len(stored)} batches"
         r = httpx.post(f"{again.base}/api/ingest/acoustic", json=batch(t=time.time()), headers=auth("ingest"))
         assert r.status_code == 201 and r.json()["seq"] > max(s for s, _ in acked)
     finally:
         again.stop()
+
+
+def _count(server: ServerProcess, type_: str) -> int:
+    n, since = 0, 0
+    with httpx.Client(base_url=server.base, headers=auth("science"), timeout=10.0) as http:
+        while True:
+            page = http.get("/api/v1/events", params={"type": type_, "since_seq": since}).json()
+            if not page["events"]:
+                return n
+            n += len(page["events"])
+            since = page["next_seq"]

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import logging
+import math
 import queue
 import threading
 import time
@@ -155,11 +156,17 @@ class EventStore:
         self._listener = listener
 
     def append_async(
-        self, items: Sequence[tuple[str, float, dict[str, Any]]], encounter: str, notify: bool = False
+        self,
+        items: Sequence[tuple[str, float, dict[str, Any]]],
+        encounter: str,
+        notify: bool = False,
+        cause_seq: int | None = None,
     ) -> Future[list[int]]:
-        """Queue events for the next group commit; the future resolves to their seqs once durable.
+        """Queue events for the next group commit (all in one transaction); the future resolves to their seqs once
+        durable.
 
         With ``notify`` the commit listener gets the stored events (in seq order) right after the commit.
+        ``cause_seq``: for derived events, the seq of the input whose dispatch emitted them (`dispatched_through`).
         """
         eid = self.ensure_encounter(encounter)
         now = time.time()
@@ -170,6 +177,7 @@ class EventStore:
                 "t": float(t),
                 "received_at": now,
                 "payload": json.dumps(p, allow_nan=False),
+                "cause_seq": cause_seq,
             }
             for ty, t, p in items
         ]
@@ -193,14 +201,18 @@ class EventStore:
             return False
         return True
 
-    def append_many(self, items: Sequence[tuple[str, float, dict[str, Any]]], encounter: str) -> list[StoredEvent]:
-        """Append and wait until durable; returns the stored events in order."""
-        seqs = self.append_async(items, encounter).result()
+    def append_many(
+        self, items: Sequence[tuple[str, float, dict[str, Any]]], encounter: str, cause_seq: int | None = None
+    ) -> list[StoredEvent]:
+        """Append in one transaction and wait until durable; returns the stored events in order."""
+        seqs = self.append_async(items, encounter, cause_seq=cause_seq).result()
         return [StoredEvent(s, ty, float(t), p, encounter) for s, (ty, t, p) in zip(seqs, items, strict=True)]
 
-    def append(self, type_: str, t: float, payload: dict[str, Any], encounter: str) -> StoredEvent:
+    def append(
+        self, type_: str, t: float, payload: dict[str, Any], encounter: str, cause_seq: int | None = None
+    ) -> StoredEvent:
         """Append one event and wait until it is durable."""
-        return self.append_many([(type_, t, payload)], encounter)[0]
+        return self.append_many([(type_, t, payload)], encounter, cause_seq)[0]
 
     def record_rejection(self, source: str, reason: str, sample: bytes | str | None = None) -> None:
         """Record a rejected input (not waited for: rejections must never slow good input)."""
@@ -324,6 +336,23 @@ class EventStore:
                 return
             yield from batch
             since = batch[-1].seq
+
+    def dispatched_through(self, encounter: str, derived_types: frozenset[str]) -> float:
+        """The seq through which the encounter's inputs are known to have been dispatched with their emissions
+        logged: the latest `cause_seq` of its derived events. Inputs after it may have been logged by a process
+        that died before dispatching them (a crash with a dispatch backlog). +inf when the encounter has derived
+        events but none with a cause (all logged before migration 0002: nothing can be told, nothing is redone);
+        0 when it has no derived event at all (an imported trace: every input is still to be dispatched)."""
+        eid = self.ensure_encounter_id(encounter)
+        mine = events.c.encounter_id == eid
+        with self.engine.connect() as conn:
+            last = conn.execute(select(func.max(events.c.cause_seq)).where(mine)).scalar_one()
+            if last is not None:
+                return float(last)
+            legacy = conn.execute(
+                select(events.c.seq).where(mine, events.c.type.in_(sorted(derived_types))).limit(1)
+            ).first()
+        return math.inf if legacy is not None else 0.0
 
     def rejection_counts(self) -> dict[str, dict[str, int]]:
         """Persisted rejection counts by source and by reason."""

@@ -28,6 +28,8 @@ events = Table(
     Column("t", Float, nullable=False),  # event time, s
     Column("received_at", Float, nullable=False),  # UTC epoch s when logged
     Column("payload", Text, nullable=False),  # JSON
+    # a derived event: seq of the input whose dispatch emitted it; NULL for inputs (and before migration 0002)
+    Column("cause_seq", Integer, nullable=True),
     Index("ix_events_encounter_seq", "encounter_id", "seq"),
     Index("ix_events_type_seq", "type", "seq"),
     Index("ix_events_encounter_t", "encounter_id", "t"),

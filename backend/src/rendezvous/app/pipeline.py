@@ -22,8 +22,10 @@ class EventLog(Protocol):
         """Store one event durably and return it with its seq."""
         ...
 
-    def append_many(self, items: Sequence[tuple[str, float, dict[str, Any]]], encounter: str) -> list[StoredEvent]:
-        """Store several events in one transaction."""
+    def append_many(
+        self, items: Sequence[tuple[str, float, dict[str, Any]]], encounter: str, cause_seq: int | None = None
+    ) -> list[StoredEvent]:
+        """Store several events in one transaction; ``cause_seq``: the input they were derived from, if any."""
         ...
 
 
@@ -42,7 +44,9 @@ class MemoryLog:
             self.events.append(ev)
         return ev
 
-    def append_many(self, items: Sequence[tuple[str, float, dict[str, Any]]], encounter: str) -> list[StoredEvent]:
+    def append_many(
+        self, items: Sequence[tuple[str, float, dict[str, Any]]], encounter: str, cause_seq: int | None = None
+    ) -> list[StoredEvent]:
         return [self.append(ty, t, p, encounter) for ty, t, p in items]
 
 
@@ -88,15 +92,17 @@ class Pipeline:
                 self.publish(event)
             for idx in range(start, len(self.consumers)):
                 emitted = self.consumers[idx].handle(event)
-                for em in emitted:
-                    queue.append((self._store(em, event, record_emissions), idx + 1))
+                if emitted:
+                    queue.extend((ev, idx + 1) for ev in self._store(emitted, first, record_emissions))
         return out
 
-    def _store(self, em: Emission, cause: StoredEvent, record: bool) -> StoredEvent:
+    def _store(self, emitted: list[Emission], cause: StoredEvent, record: bool) -> list[StoredEvent]:
+        """One consumer's emissions for one event, logged in one transaction that names the input `cause`."""
         if record:
-            return self.log.append(em.type, em.t, em.payload, self.encounter)
-        # Rebuild mode: the emission is already logged; hand consumers an unsequenced copy.
-        return StoredEvent(0, em.type, em.t, em.payload, cause.encounter)
+            items = [(em.type, em.t, em.payload) for em in emitted]
+            return self.log.append_many(items, self.encounter, cause_seq=cause.seq)
+        # Rebuild mode: the emissions are already logged; hand consumers unsequenced copies.
+        return [StoredEvent(0, em.type, em.t, em.payload, cause.encounter) for em in emitted]
 
     def view(self) -> dict[str, Any]:
         """Every consumer's live view, keyed by consumer name."""

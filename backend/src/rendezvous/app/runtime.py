@@ -41,8 +41,8 @@ class StoreLog:
     def append(self, type_: str, t: float, payload: dict[str, Any], encounter: str) -> StoredEvent:
         return self.store.append(type_, t, payload, encounter)
 
-    def append_many(self, items: Any, encounter: str) -> list[StoredEvent]:
-        return self.store.append_many(items, encounter)
+    def append_many(self, items: Any, encounter: str, cause_seq: int | None = None) -> list[StoredEvent]:
+        return self.store.append_many(items, encounter, cause_seq)
 
 
 def default_encounter(now: float, prefix: str = "live") -> str:
@@ -86,6 +86,7 @@ class Runtime:
         self._threads: list[threading.Thread] = []
         self._stop = threading.Event()
         self.dispatch_errors = 0
+        self._abandon = False
         self.ready = False
         self._idle = threading.Condition()
         self._in_flight = 0
@@ -110,24 +111,39 @@ class Runtime:
         self._threads.append(th)
 
     def rebuild(self) -> int:
-        """Replay this encounter's log into the view and the consumers; returns events replayed."""
-        n = 0
+        """Replay this encounter's log into the view and the consumers; returns events replayed.
+
+        Inputs the last process dispatched (through `EventStore.dispatched_through`) only restore the consumers'
+        state: their emissions are in the log. Inputs after that were logged but never dispatched (the process died
+        with a backlog): they are dispatched as they would have been live, and their emissions logged now (each
+        naming its input, so a second restart does not log them again), reaching the view through this same
+        iteration. Observers (the proposal desk, which may command the UAV) never see a rebuild."""
+        n = redone = 0
+        done = self.store.dispatched_through(self.encounter, self.derived_types)
         for ev in self.store.iter_encounter(self.encounter):
             n += 1
             self.view.apply(ev)
             if ev.type not in self.derived_types:
-                self._safe_dispatch(ev, record=False)
+                record = ev.seq > done
+                redone += record
+                self._safe_dispatch(ev, record=record, observe=False)
         # Publication seqs continue from the log, so they never repeat across restarts.
         self.hub.seq = self.store.last_seq()
-        log.info("rebuilt %s from %d events", self.encounter, n)
+        log.info("rebuilt %s from %d events (%d never dispatched before, now done)", self.encounter, n, redone)
         return n
 
-    def stop(self) -> None:
+    def stop(self, grace_s: float = 10.0) -> None:
+        """Stop ticking and dispatching, then close the store. The dispatcher gets `grace_s` to finish its backlog;
+        what is left then is logged input only, dispatched by the next start (`rebuild`)."""
         self.ready = False
         self._stop.set()
         self._dispatch_q.put(None)
+        deadline = time.monotonic() + grace_s
         for th in self._threads:
-            th.join(timeout=10)
+            th.join(timeout=max(deadline - time.monotonic(), 0.0))
+        if any(th.is_alive() for th in self._threads):
+            self._abandon = True  # the dispatcher returns at its next event instead of failing on the closed store
+            log.warning("stopping with %d inputs not dispatched: the next start does them", self._dispatch_q.qsize())
         self.store.close()
 
     # ------------------------------------------------------------ dispatch
@@ -141,7 +157,7 @@ class Runtime:
     def _dispatch_loop(self) -> None:
         while True:
             ev = self._dispatch_q.get()
-            if ev is None:
+            if ev is None or self._abandon:
                 return
             self._safe_dispatch(ev, record=True)
             with self._idle:
@@ -149,7 +165,7 @@ class Runtime:
                 if self._in_flight == 0:
                     self._idle.notify_all()
 
-    def _safe_dispatch(self, ev: StoredEvent, record: bool) -> None:
+    def _safe_dispatch(self, ev: StoredEvent, record: bool, observe: bool = True) -> None:
         try:
             produced = self.pipeline.submit_stored(ev, record_emissions=record)
         except Exception:
@@ -158,7 +174,7 @@ class Runtime:
             if record and self.pipeline.publish is not None:
                 self.pipeline.publish(ev)
             produced = [ev]
-        if not record:
+        if not (record and observe):
             return
         for out in produced:
             for observer in self.observers:
