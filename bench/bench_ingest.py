@@ -1,7 +1,8 @@
 """Acoustic ingest to the durable event log, batches per second (targets: floor 1,000/s, goal 5,000/s).
 
 Three measurements on a real server process (SQLite WAL, synchronous=FULL):
-- HTTP: concurrent POST /api/ingest/acoustic clients, each waiting for its 201 (= durable);
+- HTTP: concurrent POST /api/ingest/acoustic clients, each waiting for its 201 (= durable): wrk (the median of
+  TRIALS runs, each on a fresh server) and a Python client;
 - UDP: datagrams to the acoustic port until the log holds them all;
 - store: the event store alone, appends from 8 threads, each waiting until durable.
 """
@@ -14,6 +15,7 @@ import json
 import re
 import shutil
 import socket
+import statistics
 import subprocess
 import tempfile
 import threading
@@ -107,20 +109,32 @@ def _store(n: int, threads: int) -> float:
     return rate
 
 
+TRIALS = 3  # wrk runs, each on a fresh server: the rate moves by +-15 % between server processes on a shared host
+
+
 def main() -> None:
-    with tempfile.TemporaryDirectory() as d:
-        server = ServerProcess(Path(d) / "data", args=["--encounter", "bench"]).start()
-        try:
-            wrk_rate = _wrk(server, 8, 32)
-            py_rate = asyncio.run(_http(server, 3000, 32))
-            udp_rate = _udp(server, 6000)
-        finally:
-            server.stop()
+    wrk_rates: list[float] = []
+    for trial in range(TRIALS):
+        with tempfile.TemporaryDirectory() as d:
+            server = ServerProcess(Path(d) / "data", args=["--encounter", "bench"]).start()
+            try:
+                rate = _wrk(server, 8, 32)
+                if rate is not None:
+                    wrk_rates.append(rate)
+                if trial == 0:
+                    py_rate = asyncio.run(_http(server, 3000, 32))
+                    udp_rate = _udp(server, 6000)
+            finally:
+                server.stop()
+            if rate is None:
+                break
+    wrk_rate = statistics.median(wrk_rates) if wrk_rates else None
     store_rate = _store(12000, 8)
     write_result(
         "ingest",
         {
             "http_batches_per_s_wrk": round(wrk_rate) if wrk_rate is not None else "wrk not installed",
+            "http_batches_per_s_wrk_trials": [round(r) for r in wrk_rates],
             "http_batches_per_s_python_client": round(py_rate),
             "udp_batches_per_s": round(udp_rate),
             "store_batches_per_s": round(store_rate),
