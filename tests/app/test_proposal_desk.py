@@ -2,6 +2,11 @@
 
 from __future__ import annotations
 
+import asyncio
+import threading
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -110,8 +115,6 @@ def test_manual_kind_cannot_be_approved(tmp_path: Path) -> None:
 
 
 def test_autonomous_kind_runs_once_and_not_again_after_restart(tmp_path: Path) -> None:
-    import time
-
     v = FakeVehicle(airborne=True)
     rt, desk = _start(tmp_path, ManualClock(NOW), v, {"target": "autonomous"})
     _propose(rt, proposal("a1", kind="target"))
@@ -129,3 +132,71 @@ def test_autonomous_kind_runs_once_and_not_again_after_restart(tmp_path: Path) -
     assert rt2.view.proposals["a1"]["status"] == "auto_approved"
     desk2.close()
     rt2.stop()
+
+
+@contextmanager
+def _lagging_view(rt: Any, lag_s: float) -> Iterator[None]:
+    """Bind the hub to a loop in its own thread and stall that loop for `lag_s`: the live view (updated on the
+    hub's loop, as in the server) then learns of new events `lag_s` after the dispatcher and its observers."""
+    loop = asyncio.new_event_loop()
+    th = threading.Thread(target=loop.run_forever, daemon=True)
+    th.start()
+    rt.hub.bind(loop)
+    loop.call_soon_threadsafe(time.sleep, lag_s)
+    try:
+        yield
+    finally:
+        loop.call_soon_threadsafe(loop.stop)
+        th.join(timeout=5)
+        rt.hub.loop = None
+
+
+def _wait_for(cond: Any, timeout: float = 10.0) -> bool:
+    deadline = time.monotonic() + timeout
+    while not cond() and time.monotonic() < deadline:
+        time.sleep(0.01)
+    return bool(cond())
+
+
+def test_autonomy_runs_a_proposal_the_live_view_receives_late(tmp_path: Path) -> None:
+    """The observer runs on the dispatcher thread, before the hub's loop folds the event into the view: the worker
+    must wait for the view, not drop the proposal as unknown (found in the demo: returns never flown)."""
+    v = FakeVehicle(airborne=True)
+    rt, desk = _start(tmp_path, ManualClock(NOW), v, {"return": "autonomous", "target": "autonomous"})
+    with _lagging_view(rt, 0.3):
+        _propose(rt, proposal("r1", kind="return"))
+        assert _wait_for(lambda: bool(v.sent)), "the autonomous proposal was dropped"
+        assert _wait_for(lambda: rt.view.proposals["r1"]["status"] == "auto_approved")
+    assert [(s[0], s[2]) for s in v.sent] == [("goto", "autonomy")]
+    desk.close()
+    rt.stop()
+
+
+def test_a_second_approval_is_refused_while_the_view_still_shows_pending(tmp_path: Path) -> None:
+    v = FakeVehicle(airborne=False)
+    rt, desk = _start(tmp_path, ManualClock(NOW), v)
+    _propose(rt, proposal("p1"))
+    with _lagging_view(rt, 0.5):
+        desk.resolve("p1", "approved", "operator")
+        assert rt.view.proposals["p1"]["status"] == "pending"  # the loop has not caught up
+        with pytest.raises(ProposalError) as err:
+            desk.resolve("p1", "approved", "operator")
+        assert err.value.status == 409
+    assert [s[0] for s in v.sent] == ["takeoff", "goto"], "exactly one approval became commands"
+    actions = [e.payload["action"] for e in rt.store.query(types=["operator_action"])]
+    assert actions == ["proposal_approved", "proposal_approved_refused"], "the audit trail says which one counted"
+    desk.close()
+    rt.stop()
+
+
+def test_while_autonomy_is_suspended_an_autonomous_proposal_stays_pending_for_the_operator(tmp_path: Path) -> None:
+    v = FakeVehicle(airborne=True)
+    rt, desk = _start(tmp_path, ManualClock(NOW), v, {"target": "autonomous"})
+    rt.view.autonomy_suspended = {"t": NOW, "reason": "pilot took over"}
+    _propose(rt, proposal("a1", kind="target"))
+    time.sleep(0.3)
+    assert v.sent == [] and rt.view.proposals["a1"]["status"] == "pending"
+    desk.resolve("a1", "approved", "operator")  # the operator may still send it
+    assert [(s[0], s[2]) for s in v.sent] == [("goto", "proposal")]
+    desk.close()
+    rt.stop()

@@ -3,15 +3,20 @@
 - approve-each: an operator approves a pending proposal (`resolve`); the first approval counts, later ones get
   409 with who approved; an expired or superseded proposal is refused.
 - autonomous: a live `proposal` event of a kind the operator set to autonomous is executed by a worker thread
-  (`on_event`, called for live events only, never while the log is replayed after a restart).
+  (`on_event`, called for live events only, never while the log is replayed after a restart). The worker first
+  waits until the live view holds the proposal (the view is updated on the hub's loop, after the dispatcher thread
+  that calls `on_event`). While autonomy is suspended (a pilot or the autopilot took over) it leaves the proposal
+  pending, for the operator to approve or let expire. A proposal it does not run is logged with the reason.
 - manual: proposals are advice; they cannot be approved (the operator sends commands).
 
 Either way each proposal is resolved once (a `proposal_resolution` event) and its commands go, in order, through
-the single check point, stopping at the first refusal.
+the single check point, stopping at the first refusal. Every operator approval or rejection is logged as an
+`operator_action`, one that was refused as `proposal_<verdict>_refused` with the reason.
 """
 
 from __future__ import annotations
 
+import logging
 import queue
 import threading
 import time
@@ -21,6 +26,9 @@ from rendezvous.app.pipeline_types import StoredEvent
 from rendezvous.contracts.events import OperatorAction
 
 AIRBORNE_WAIT_S = 30.0
+VIEW_WAIT_S = 5.0  # how long the autonomy worker waits for the live view to receive a proposal
+
+log = logging.getLogger(__name__)
 
 
 class ProposalError(Exception):
@@ -33,7 +41,9 @@ class ProposalDesk:
     def __init__(self, runtime: Any, checkpoint: Any) -> None:
         self.runtime, self.checkpoint = runtime, checkpoint
         self._lock = threading.Lock()
-        self._queue: queue.Queue[str | None] = queue.Queue()
+        # resolved here but maybe not yet in the live view (which the hub's loop updates a moment later)
+        self._resolved: dict[str, dict[str, Any]] = {}
+        self._queue: queue.Queue[tuple[str, int] | None] = queue.Queue()
         self._worker = threading.Thread(target=self._run, name="autonomy", daemon=True)
         self._worker.start()
 
@@ -50,6 +60,7 @@ class ProposalDesk:
             prop = rt.view.proposals.get(pid)
             if prop is None:
                 raise ProposalError(404, f"no proposal {pid!r}")
+            prop = {**prop, **self._resolved.get(pid, {})}
             if prop.get("status") != "pending":
                 raise ProposalError(409, {"reason": f"proposal is {prop.get('status')}", "by": prop.get("resolved_by")})
             now = rt.clock.now()
@@ -59,18 +70,26 @@ class ProposalDesk:
                 raise ProposalError(409, {"reason": f"{prop.get('kind')} decisions are manual: send a command instead"})
             resolution = {"id": pid, "status": status, "resolved_by": by, "note": note, "t": now}
             rt.store.append_async([("proposal_resolution", now, resolution)], rt.encounter, notify=True).result()
+            self._resolved[pid] = resolution
+            while len(self._resolved) > 500:  # the view has them by then
+                self._resolved.pop(next(iter(self._resolved)))
             rt.drain(5.0)
-            return dict(prop)
+            return prop
 
     def resolve(self, pid: str, verdict: str, by: str, note: str | None = None) -> dict[str, Any]:
         """An operator's approve/reject (blocking). Approve runs the proposal's commands through the check point."""
         rt = self.runtime
-        rt.ingest_blocking(
-            OperatorAction(
-                t=rt.clock.now(), role="operator", action=f"proposal_{verdict}", detail={"id": pid, "note": note}
+        detail: dict[str, Any] = {"id": pid, "note": note}
+        try:
+            prop = self._claim(pid, verdict, by, note)
+        except ProposalError as err:
+            detail["refused"] = err.detail
+            rt.ingest_blocking(
+                OperatorAction(t=rt.clock.now(), role="operator", action=f"proposal_{verdict}_refused", detail=detail)
             )
-        )
-        prop = self._claim(pid, verdict, by, note)
+            raise
+        action = OperatorAction(t=rt.clock.now(), role="operator", action=f"proposal_{verdict}", detail=detail)
+        rt.ingest_blocking(action)
         out: dict[str, Any] = {"id": pid, "status": verdict}
         if verdict == "approved":
             out["commands"] = self._execute(prop, "proposal", "operator")
@@ -111,15 +130,32 @@ class ProposalDesk:
     def on_event(self, ev: StoredEvent) -> None:
         """Live events only: queue an autonomous proposal for execution (off the dispatcher thread)."""
         if ev.type == "proposal" and self.runtime.view.modes.get(ev.payload.get("kind")) == "autonomous":
-            self._queue.put(str(ev.payload.get("id")))
+            self._queue.put((str(ev.payload.get("id")), ev.seq))
+
+    def _view_has(self, seq: int) -> bool:
+        """Wait (wall clock, at most VIEW_WAIT_S) until the live view has applied the event `seq`."""
+        deadline = time.monotonic() + VIEW_WAIT_S
+        while self.runtime.view.last_seq < seq:
+            if time.monotonic() >= deadline:
+                return False
+            time.sleep(0.005)
+        return True
 
     def _run(self) -> None:
         while True:
-            pid = self._queue.get()
-            if pid is None:
+            item = self._queue.get()
+            if item is None:
                 return
+            pid, seq = item
+            if not self._view_has(seq):
+                log.warning("autonomous proposal %s not run: not in the live view %.0f s after it", pid, VIEW_WAIT_S)
+                continue
+            if self.runtime.view.autonomy_suspended:
+                log.info("autonomous proposal %s left pending: autonomy is suspended", pid)
+                continue
             try:
                 prop = self._claim(pid, "auto_approved", "autonomy", None)
-            except ProposalError:
-                continue  # superseded, expired or resolved meanwhile: never a command
+            except ProposalError as err:  # superseded, expired or resolved meanwhile: never a command
+                log.info("autonomous proposal %s not run: %s", pid, err.detail)
+                continue
             self._execute(prop, "autonomy", "system")
