@@ -206,3 +206,21 @@ def test_local_frame_round_trips_across_the_antimeridian() -> None:
     assert -180.0 <= lon < -179.99  # 200 m east of 179.9995 deg is over the line
     x, y = v.to_local(lat, lon)
     assert (x, y) == pytest.approx((200.0, 50.0), abs=1e-6)
+
+
+def test_a_vehicle_down_off_the_deck_says_so_and_gets_no_battery_swap() -> None:
+    """A battery failsafe lands where the vehicle is: in the water, unless that is the deck. Nobody swaps its battery
+    there (the demo showed a ditched UAV back at 100 % and ready to fly)."""
+    v = airborne("arducopter", alt=5.0, flight_time_min=1.0, battery_swap_s=5.0)
+    assert vc.handle(v, cmd(vc.CMD_DO_REPOSITION, -1, 0, 0, NAN, *v.to_global(0.0, 300.0), 5.0, is_int=True))[0] == (
+        vc.ACCEPTED
+    )
+    fly(v, 70.0)  # out 300 m, then the critical battery lands it there
+    assert not v.airborne and v.off_deck_m() > 250.0
+    assert any(sev == 2 and text.startswith("Landed ") and "not on the deck" in text for sev, text in v.statustexts)
+    fly(v, 10.0)
+    assert v.state.battery_pct < 15.0, "no battery swap in the water"
+    on_deck = airborne("arducopter", alt=5.0, flight_time_min=1.0, battery_swap_s=5.0)
+    fly(on_deck, 70.0)  # lands where it took off
+    fly(on_deck, 10.0)
+    assert on_deck.state.battery_pct == 100.0 and not any("not on the deck" in t for _, t in on_deck.statustexts)

@@ -134,3 +134,13 @@ def test_a_flight_across_the_antimeridian_is_judged_as_anywhere_else() -> None:
     assert safety.check("goto", across, drone, boat, LIMITS).allowed
     area = OperatingArea(centre_lat=lat, centre_lon=-180.0 + 100.0 * k, radius_m=1500.0)
     assert safety.check("goto", across, drone, boat, Limits(area=area)).allowed
+
+
+def test_no_takeoff_for_a_uav_down_off_the_deck() -> None:
+    lat, lon = north_of(BOAT.lat, BOAT.lon, 2400.0)
+    at_sea = replace(uav(900.0, airborne=False, alt=0.0), lat=lat, lon=lon)
+    verdict = safety.check("takeoff", Target(alt_m=20.0), at_sea, BOAT, LIMITS)
+    assert not verdict.allowed and verdict.reason.startswith("the UAV is 2400 m from the boat")
+    lat, lon = north_of(BOAT.lat, BOAT.lon, 60.0)  # GPS error and a long deck: still on the boat
+    assert safety.check("takeoff", Target(alt_m=20.0), replace(at_sea, lat=lat, lon=lon), BOAT, LIMITS).allowed
+    assert safety.check("rtl", None, at_sea, BOAT, LIMITS).allowed

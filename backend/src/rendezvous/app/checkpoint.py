@@ -52,6 +52,7 @@ def limits_from_settings(cfg: Any) -> safety.Limits:
         max_alt_m=cfg.max_alt_m,
         min_alt_m=cfg.min_alt_m,
         min_flight_s=cfg.min_flight_s,
+        deck_m=cfg.deck_m,
         area=area,
     )
 

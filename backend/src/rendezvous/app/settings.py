@@ -90,6 +90,9 @@ class SafetySettings(Section):
     min_alt_m: float = Field(2.0, ge=0.0, le=50.0, description="m above home, floor for go-to/orbit")
     min_flight_s: float = Field(60.0, ge=0.0, le=1800.0, description="s, shortest flight a takeoff must allow")
     takeoff_alt_m: float = Field(30.0, gt=0.0, le=120.0, description="m above home, default takeoff altitude")
+    deck_m: float = Field(
+        100.0, gt=0.0, le=5000.0, description="m, a grounded UAV farther from the boat is off the deck: no takeoff"
+    )
     area_centre_lat: float | None = Field(None, ge=-90.0, le=90.0, description="operating area centre (unset: none)")
     area_centre_lon: float | None = Field(None, ge=-180.0, le=180.0, description="operating area centre")
     area_radius_m: float | None = Field(None, gt=0.0, le=50_000.0, description="m, operating area radius")

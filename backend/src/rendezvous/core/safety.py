@@ -10,7 +10,8 @@ onto it must leave at least `reserve_s` of flight. The chase assumes pure pursui
 heads for the boat's latest position, as RTL to a home that follows the boat does), which is never
 quicker than an intercept course, so the estimate is conservative for either guidance law. The boat is
 assumed to keep its current velocity. rtl, land and stop are always allowed: they only ever shorten
-a flight.
+a flight. A takeoff needs the UAV on the deck: grounded more than `deck_m` from the boat it came down
+at sea (a battery failsafe landing in place, say), and nothing may launch it from there.
 """
 
 from __future__ import annotations
@@ -82,6 +83,7 @@ class Limits:
     max_alt_m: float = 120.0
     min_alt_m: float = 2.0
     min_flight_s: float = 60.0
+    deck_m: float = 100.0
     area: OperatingArea = field(default_factory=OperatingArea)
 
 
@@ -190,9 +192,14 @@ def _available(uav: UavState) -> float | None:
     return None
 
 
-def _check_takeoff(target: Target, uav: UavState, limits: Limits) -> Verdict:
+def _check_takeoff(target: Target, uav: UavState, boat: BoatState | None, limits: Limits) -> Verdict:
     if uav.airborne:
         return Verdict(False, "already airborne")
+    if boat is not None and uav.lat is not None and uav.lon is not None:
+        east, north = to_enu(uav.lat, uav.lon, boat.lat, boat.lon)
+        off = math.hypot(east, north)
+        if off > limits.deck_m:
+            return Verdict(False, f"the UAV is {off:.0f} m from the boat: it came down off the deck; recover it first")
     alt = target.alt_m if target.alt_m is not None else limits.return_alt_m
     if not limits.min_alt_m <= alt <= limits.max_alt_m:
         return Verdict(False, f"takeoff altitude {alt:.0f} m outside {limits.min_alt_m:.0f}..{limits.max_alt_m:.0f} m")
@@ -220,7 +227,7 @@ def check(kind: str, target: Target | None, uav: UavState, boat: BoatState | Non
         return Verdict(False, "MAVLink link lost")
     target = target or Target()
     if kind == "takeoff":
-        return _check_takeoff(target, uav, limits)
+        return _check_takeoff(target, uav, boat, limits)
     if not uav.airborne:
         return Verdict(False, "UAV not airborne: take off first")
     if target.lat is None or target.lon is None or not all(map(math.isfinite, (target.lat, target.lon))):

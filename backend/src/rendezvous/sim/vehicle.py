@@ -24,6 +24,7 @@ DESCENT_MPS = 1.5  # WPNAV_SPEED_DN / MPC_Z_VEL_MAX_DN
 LAND_MPS = 1.0  # final descent
 ARRIVE_M = 1.0
 FLARE_M = 3.0  # below this height above home an RTL waits to be over the deck before touching down
+DECK_RADIUS_M = 30.0  # on the ground this close to home: on the boat's deck; farther: in the water, no battery swap
 RTL_TRACK_M = 80.0  # a final descent keeps tracking a home that jumped by up to this much
 LOW_PCT, CRITICAL_PCT = 25.0, 10.0
 GROUND_DISARM_S = 10.0  # DISARM_DELAY / COM_DISARM_PRFLT
@@ -249,6 +250,8 @@ class SimVehicle:
                 self.disarm("Disarming: no takeoff")
         else:
             s.disarmed_on_ground_s += dt
+            if self.off_deck_m() > DECK_RADIUS_M:
+                return
             if s.disarmed_on_ground_s >= self.config.battery_swap_s and s.battery_pct < 100.0:
                 s.battery_pct, s.low_warned, s.critical = 100.0, False, False
                 self.say(6, "Battery replaced: 100%")
@@ -341,3 +344,11 @@ class SimVehicle:
             s.nav, s.target, s.orbit_centre = "ground", None, None
             s.armed_on_ground_s = 0.0
             self.disarm("Landed: disarmed")
+            off = self.off_deck_m()
+            if off > DECK_RADIUS_M:
+                self.say(2, f"Landed {off:.0f} m from home: not on the deck")
+
+    def off_deck_m(self) -> float:
+        """Horizontal distance (m) from home, the deck of the boat."""
+        s = self.state
+        return math.hypot(s.pos.x - s.home.x, s.pos.y - s.home.y)

@@ -14,7 +14,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from rendezvous.adapters.mavlink import modes
-from rendezvous.sim.vehicle import Point, SimVehicle
+from rendezvous.sim.vehicle import DECK_RADIUS_M, Point, SimVehicle
 
 ACCEPTED, TEMP_REJECTED, DENIED, UNSUPPORTED, FAILED = 0, 1, 2, 3, 4
 Result = tuple[int, str | None]
@@ -22,7 +22,6 @@ Result = tuple[int, str | None]
 CMD_NAV_RETURN_TO_LAUNCH, CMD_NAV_LAND, CMD_NAV_TAKEOFF = 20, 21, 22
 CMD_DO_ORBIT, CMD_DO_SET_MODE, CMD_DO_CHANGE_SPEED, CMD_DO_SET_HOME = 34, 176, 178, 179
 CMD_DO_REPOSITION, CMD_ARM_DISARM = 192, 400
-DECK_RADIUS_M = 30.0  # a vehicle on the ground this close to home is on the boat's deck
 FRAMES_RELATIVE = {3, 6, 10, 11}  # GLOBAL_RELATIVE_ALT(_INT), GLOBAL_TERRAIN_ALT(_INT): treated as above home
 FRAMES_AMSL = {0, 5}  # GLOBAL, GLOBAL_INT
 
