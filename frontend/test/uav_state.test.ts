@@ -6,7 +6,7 @@ import { initialState, reduce } from "../src/state/reducer";
 import { serverNow } from "../src/state/selectors";
 import type { ConsoleState, EventMessage, ServerMessage, SnapshotMessage } from "../src/state/types";
 import {
-  allowedActions, formatFlightTime, linkState, reachRadiusM, reserveS, uavView, vehicleKey,
+  allowedActions, formatFlightTime, linkState, offDeckM, reachRadiusM, reserveS, returnWarning, uavView, vehicleKey,
 } from "../src/state/uav";
 
 const T0 = 1_797_222_384;
@@ -98,6 +98,32 @@ describe("UAV telemetry", () => {
     assert.equal(formatFlightTime(725), "12:05");
     assert.equal(formatFlightTime(3725), "1 h 02 min");
   });
+
+  const BOAT = { t: T0, lat: DECK.lat, lon: DECK.lon, heading_deg: 0, cog_deg: null, sog_mps: null };
+  /** A point `m` metres north of the deck. */
+  const north = (m: number): number => DECK.lat + m / 111_195;
+
+  it("a UAV grounded more than 100 m from the boat is down off the deck; on the deck or in the air it is not", () => {
+    const onDeck = { ...initialState(), boat: BOAT, uav: { ...DECK } };
+    assert.equal(offDeckM(onDeck), null);
+    assert.equal(offDeckM({ ...onDeck, uav: { ...DECK, lat: north(60) } }), null);  // GPS error, a long deck
+    const atSea = offDeckM({ ...onDeck, uav: { ...DECK, lat: north(2400) } });
+    assert.ok(atSea !== null && Math.abs(atSea - 2400) < 5, String(atSea));
+    assert.equal(offDeckM({ ...onDeck, uav: { ...DECK, lat: north(2400), alt_m: 30, landed: "in_air" } }), null);
+    assert.equal(offDeckM({ ...onDeck, boat: null }), null);
+  });
+
+  it("the return warning comes a minute before the way back (cruise + descent + reserve) eats the flight left", () => {
+    const air = { ...DECK, lat: north(3000), alt_m: 30, landed: "in_air", mode: "CIRCLE" };
+    const base = { ...initialState(), boat: BOAT };
+    // 3000 m / 10 m/s + 30 m / 1.5 m/s + 120 s reserve = 440 s needed
+    assert.equal(returnWarning({ ...base, uav: { ...air, remaining_flight_s: 501 } }), null);
+    const w = returnWarning({ ...base, uav: { ...air, remaining_flight_s: 499 } });
+    assert.ok(w !== null && Math.abs(w.needS - 440) < 1 && w.leftS === 499, JSON.stringify(w));
+    assert.equal(returnWarning({ ...base, uav: { ...air, remaining_flight_s: 100, mode: "RTL" } }), null);
+    assert.equal(returnWarning({ ...base, uav: { ...air, remaining_flight_s: 100, mode: "AUTO.LAND" } }), null);
+    assert.equal(returnWarning({ ...base, uav: { ...DECK, remaining_flight_s: 100 } }), null);  // on the deck
+  });
 });
 
 describe("commands, modes and autonomy", () => {
@@ -111,7 +137,9 @@ describe("commands, modes and autonomy", () => {
     rec(2, "c1", "takeoff", "checked"), rec(3, "c1", "takeoff", "sent", { params: { step: "arm" } }),
     rec(4, "c1", "takeoff", "acked", { params: { final: "yes" } }),
     rec(5, "c2", "goto", "refused", { reason: "would eat into the battery reserve" })]);
-    assert.equal(s.commands.length, 5);
+    assert.equal(s.commands.length, 4, "set_home is not kept: a few a minute would crowd out the flight commands");
+    const flood = Array.from({ length: 100 }, (_, i) => rec(10 + i, `h${i}`, "set_home", "acked"));
+    assert.equal(run(flood, s).commands.length, 4, "after 100 set_home the takeoff and the refusal are still listed");
     const sum = commandSummaries(s.commands);
     assert.deepEqual(sum.map((c) => [c.command_id, c.stage, c.done]), [["c2", "refused", true], ["c1", "acked", true]]);
     assert.equal(latestRefusal(s.commands)?.reason, "would eat into the battery reserve");

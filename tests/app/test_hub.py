@@ -104,3 +104,11 @@ def test_live_view_keeps_the_airborne_uav_track() -> None:
         p = {"t": float(k), "lat": 15.0 + k * 1e-4, "lon": -61.0, "alt_m": 10.0 * k, "landed": landed}
         view.apply(StoredEvent(k + 1, "uav_telemetry", float(k), p, "e"))
     assert [pt[0] for pt in view.snapshot_state({})["uav_track"]] == [1.0, 2.0, 3.0]
+
+
+def test_live_view_lists_flight_commands_not_the_home_following_the_boat() -> None:
+    view = LiveView()
+    view.apply(StoredEvent(1, "uav_command", 1.0, {"command_id": "c1", "kind": "takeoff", "stage": "acked"}, "e"))
+    for i in range(100):  # a few a minute while the boat moves: they pushed the takeoff out of the last 50
+        view.apply(StoredEvent(2 + i, "uav_command", 2.0 + i, {"command_id": f"h{i}", "kind": "set_home"}, "e"))
+    assert [c["command_id"] for c in view.snapshot_state({})["commands"]] == ["c1"]

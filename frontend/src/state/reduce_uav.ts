@@ -58,15 +58,22 @@ export function applyTelemetry(state: ConsoleState, t: number, p: Obj, nowMs: nu
   return { ...state, uav, uavTrack: track, uavReceivedAtMs: nowMs };
 }
 
-export function applyCommand(state: ConsoleState, p: Obj, limits: Limits): ConsoleState {
+/** Flight commands only: the home following the boat (`set_home`, a few a minute) would crowd them out of the
+ * bounded list, and no view shows it. */
+function flightCommand(p: unknown): CommandRecord | null {
   const rec = parseCommand(p);
+  return rec === null || rec.kind === "set_home" ? null : rec;
+}
+
+export function applyCommand(state: ConsoleState, p: Obj, limits: Limits): ConsoleState {
+  const rec = flightCommand(p);
   if (rec === null) return state;
   const commands = [...state.commands, rec];
   return { ...state, commands: commands.length > limits.maxCommands ? commands.slice(-limits.maxCommands) : commands };
 }
 
 export function parseCommands(v: unknown, limits: Limits): CommandRecord[] {
-  const all = (Array.isArray(v) ? v : []).map(parseCommand).filter((c): c is CommandRecord => c !== null);
+  const all = (Array.isArray(v) ? v : []).map(flightCommand).filter((c): c is CommandRecord => c !== null);
   return all.length > limits.maxCommands ? all.slice(-limits.maxCommands) : all;
 }
 

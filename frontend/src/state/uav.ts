@@ -4,6 +4,7 @@
  * and the reachable-radius estimate. Pure: times and clocks are arguments.
  * Altitudes metres above home (the boat); speeds m/s; headings compass degrees; times seconds.
  */
+import { distanceM } from "../geo/geodesy";
 import { isObj, num } from "./parse";
 import type { ConsoleState } from "./types";
 
@@ -32,6 +33,14 @@ export const TELEMETRY_SILENT_MS = 3000;
 
 /** Assumptions of the reach estimate when the server does not say (config [safety] defaults). */
 export const REACH_DEFAULTS = { reserveS: 120, cruiseMps: 10 };
+
+/** Grounded farther than this from the boat (m), the UAV came down off the deck (config [safety] deck_m). */
+export const OFF_DECK_M = 100;
+
+/** Descent rate (m/s) of the return estimate (config [safety] descent_mps), and the warning's lead (s). */
+export const RETURN_DEFAULTS = { descentMps: 1.5, warnLeadS: 60 };
+
+const RETURNING_MODES = new Set(["RTL", "LAND", "AUTO.RTL", "AUTO.LAND"]);
 
 function str(v: unknown): string | null {
   return typeof v === "string" ? v : null;
@@ -100,6 +109,42 @@ export function reserveS(state: ConsoleState): number {
     if (r !== null) return Math.max(r, 0);
   }
   return REACH_DEFAULTS.reserveS;
+}
+
+/** Metres from a grounded UAV to the boat when that is more than OFF_DECK_M (it is down at sea), else null. */
+export function offDeckM(state: ConsoleState): number | null {
+  const v = uavView(state.uav);
+  const b = state.boat;
+  if (v === null || v.airborne || v.lat === null || v.lon === null || b === null) return null;
+  const d = distanceM(v.lat, v.lon, b.lat, b.lon);
+  return d > OFF_DECK_M ? d : null;
+}
+
+export interface ReturnWarning {
+  /** seconds of flight left */
+  leftS: number;
+  /** seconds the way back needs, reserve included (an estimate: straight to the boat's last fix, then down) */
+  needS: number;
+  distanceM: number;
+}
+
+/**
+ * The UAV should turn for home now: airborne, not already returning or landing, and its flight time left is within
+ * RETURN_DEFAULTS.warnLeadS of what the way back needs with the reserve kept. The way back is a straight cruise to the
+ * boat's last fix and the descent; it ignores wind and the boat's own motion, as the reach ring does. Else null.
+ */
+export function returnWarning(state: ConsoleState, cruiseMps: number = REACH_DEFAULTS.cruiseMps,
+  descentMps: number = RETURN_DEFAULTS.descentMps): ReturnWarning | null {
+  const v = uavView(state.uav);
+  const b = state.boat;
+  if (v === null || !v.airborne || v.remaining_flight_s === null || v.lat === null || v.lon === null || b === null) {
+    return null;
+  }
+  if (v.mode !== null && RETURNING_MODES.has(v.mode)) return null;
+  const dist = distanceM(v.lat, v.lon, b.lat, b.lon);
+  const needS = dist / cruiseMps + Math.max(v.alt_m ?? 0, 0) / descentMps + reserveS(state);
+  return v.remaining_flight_s <= needS + RETURN_DEFAULTS.warnLeadS
+    ? { leftS: v.remaining_flight_s, needS, distanceM: dist } : null;
 }
 
 /** "12:05" (min:s), or "1 h 02 min" for long times. */

@@ -1,13 +1,16 @@
 /**
  * Banners across the top of the map, most urgent first: UAV link lost (from the first `link: "lost"` telemetry,
- * or no telemetry for 3 s), a refused / denied / timed-out command with its reason, autonomy suspended after a
- * pilot takeover (Resume for an operator), anything autonomous, and the go-to pick hint.
+ * or no telemetry for 3 s), the UAV down off the deck, time to turn for home (flight left near what the way back
+ * needs with the reserve), a refused / denied / timed-out command with its reason, autonomy suspended after a mode
+ * change Rendezvous did not command (a pilot, or the autopilot's own failsafe; Resume for an operator), anything
+ * autonomous, and the go-to pick hint.
  */
 import type { UavControl } from "../control/uav_control";
+import { formatDistance } from "../geo/geodesy";
 import { latestRefusal } from "../state/commands";
 import type { ConsoleState } from "../state/types";
 import { DECISION_KINDS } from "../state/types";
-import { linkState } from "../state/uav";
+import { formatFlightTime, linkState, offDeckM, returnWarning } from "../state/uav";
 import { h, setAttrs, setText } from "./dom";
 
 function banner(testid: string, cls: string, role = "status"): [HTMLElement, HTMLElement] {
@@ -19,6 +22,10 @@ export class Banners {
   readonly el: HTMLElement;
   private readonly link: HTMLElement;
   private readonly linkText: HTMLElement;
+  private readonly offDeck: HTMLElement;
+  private readonly offDeckText: HTMLElement;
+  private readonly bingo: HTMLElement;
+  private readonly bingoText: HTMLElement;
   private readonly refusal: HTMLElement;
   private readonly refusalText: HTMLElement;
   private readonly suspended: HTMLElement;
@@ -32,6 +39,8 @@ export class Banners {
 
   constructor(private readonly control: UavControl) {
     [this.link, this.linkText] = banner("uav-link-alarm", "is-alarm", "alert");
+    [this.offDeck, this.offDeckText] = banner("uav-off-deck", "is-alarm", "alert");
+    [this.bingo, this.bingoText] = banner("uav-return-warning", "is-alarm", "alert");
     [this.refusal, this.refusalText] = banner("uav-refusal", "is-alarm", "alert");
     [this.suspended, this.suspendedText] = banner("autonomy-suspended-banner", "is-warn");
     [this.auto, this.autoText] = banner("autonomy-banner", "is-auto");
@@ -48,8 +57,8 @@ export class Banners {
     const cancel = h("button", { type: "button", class: "btn", "data-testid": "pick-cancel" }, "Cancel");
     cancel.addEventListener("click", () => control.cancel(null));
     this.pick.append(cancel);
-    this.el = h("div", { class: "banners", "data-testid": "banners" }, this.link, this.refusal, this.suspended,
-      this.auto, this.pick);
+    this.el = h("div", { class: "banners", "data-testid": "banners" }, this.link, this.offDeck, this.bingo,
+      this.refusal, this.suspended, this.auto, this.pick);
   }
 
   update(state: ConsoleState, nowMs: number): void {
@@ -66,6 +75,21 @@ export class Banners {
         : `NO UAV TELEMETRY for ${Math.round((nowMs - (state.uavReceivedAtMs ?? nowMs)) / 1000)} s — check the server link`);
     }
 
+    const off = offDeckM(state);
+    this.offDeck.hidden = off === null;
+    if (off !== null) {
+      setText(this.offDeckText, `UAV DOWN ${formatDistance(off)} FROM THE BOAT — it landed off the deck: recover it; `
+        + "no takeoff from there");
+    }
+
+    const warn = returnWarning(state);
+    this.bingo.hidden = warn === null;
+    if (warn) {
+      setAttrs(this.bingo, { "data-left-s": String(Math.round(warn.leftS)), "data-need-s": String(Math.round(warn.needS)) });
+      setText(this.bingoText, `RETURN NOW: ${formatFlightTime(warn.leftS)} of flight left; the way back `
+        + `(${formatDistance(warn.distanceM)}) needs about ${formatFlightTime(warn.needS)} with the reserve`);
+    }
+
     const r = latestRefusal(state.commands);
     const showRefusal = r !== null && r.command_id !== this.dismissed;
     this.refusal.hidden = !showRefusal;
@@ -79,7 +103,9 @@ export class Banners {
     if (sus) {
       const from = typeof sus.from === "string" ? sus.from : "?";
       const to = typeof sus.to === "string" ? sus.to : "?";
-      setText(this.suspendedText, `AUTONOMY SUSPENDED: the pilot switched ${from} → ${to}. Nothing flies on its own until resumed.`);
+      const said = typeof sus.statustext === "string" && sus.statustext ? ` (last autopilot message: “${sus.statustext}”)` : "";
+      setText(this.suspendedText, `AUTONOMY SUSPENDED: the mode changed ${from} → ${to}, not by Rendezvous: a pilot or `
+        + `the autopilot's own failsafe${said}. Nothing flies on its own until resumed.`);
     }
 
     const autonomous = DECISION_KINDS.filter((k) => state.modes?.[k] === "autonomous");

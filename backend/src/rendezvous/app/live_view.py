@@ -98,7 +98,8 @@ class LiveView:
             self.uav_track.popleft()
 
     def _on_uav_command(self, ev: StoredEvent) -> None:
-        self.commands.append(ev.payload)
+        if ev.payload.get("kind") != "set_home":  # the home following the boat would crowd out the flight commands
+            self.commands.append(ev.payload)
 
     def _on_proposal(self, ev: StoredEvent) -> None:
         pid = str(ev.payload.get("id", ev.seq))
