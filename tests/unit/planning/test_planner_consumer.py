@@ -41,10 +41,14 @@ def _snapshot(t: float, status: str, since: float) -> dict[str, Any]:
     }
 
 
-def _feed(seed: int) -> list[dict[str, Any]]:
+def _feed(
+    seed: int, uav_at: tuple[float, float] = (0.0, 0.0), snapshots_until: float = float("inf")
+) -> list[dict[str, Any]]:
+    """A grounded UAV (at `uav_at`, ENU m; the boat at the origin) while g1 clicks, then surfaces at 1095 s."""
     pipe = Pipeline(MemoryLog(), [PlannerConsumer(PARAMS, seed=seed)])
     props: list[dict[str, Any]] = []
     lon, lat = _ll(0.0, 0.0)
+    ulon, ulat = _ll(*uav_at)
     for k in range(30):
         t = 1000.0 + 10.0 * k
         status = "vocal" if k < 10 else "surfaced"
@@ -52,9 +56,10 @@ def _feed(seed: int) -> list[dict[str, Any]]:
         evs += pipe.submit(
             "uav_telemetry",
             t,
-            {"t": t, "lat": lat, "lon": lon, "alt_m": 0.0, "landed": "on_ground", "remaining_flight_s": 600.0},
+            {"t": t, "lat": ulat, "lon": ulon, "alt_m": 0.0, "landed": "on_ground", "remaining_flight_s": 600.0},
         )
-        evs += pipe.submit("belief_snapshot", t, _snapshot(t, status, 400.0 if k < 10 else 1095.0))
+        if t <= snapshots_until:
+            evs += pipe.submit("belief_snapshot", t, _snapshot(t, status, 400.0 if k < 10 else 1095.0))
         props += [e.payload for e in evs if e.type == "proposal"]
     return props
 
@@ -109,3 +114,31 @@ def test_the_orbit_time_is_the_longest_the_check_point_accepts_with_the_boat_ste
             assert _orbit_need_s(consumer, st, target, dwell + 0.2) > remaining
             # the old estimate (battery left minus the no-dwell mission) gave nearly twice the dwell
             assert remaining - _orbit_need_s(consumer, st, target, 0.0) > 1.8 * dwell
+
+
+def test_no_takeoff_for_a_uav_down_off_the_deck() -> None:
+    """The walkthrough's UAV came down at sea 2.4 km out and the planner went on proposing takeoffs from the boat."""
+    assert _feed(0, uav_at=(60.0, 0.0)), "60 m from the boat antenna is still on the deck"
+    assert _feed(0, uav_at=(0.0, 2400.0)) == []
+
+
+def test_stale_beliefs_bring_no_flight_and_send_an_airborne_uav_home() -> None:
+    # the input stops at 1100 s, 5 s after the surfacing: decisions from 1230 s on see beliefs over 120 s old
+    late = 1100.0 + PARAMS.max_belief_age_s
+    assert [p for p in _feed(0) if p["created_t"] > late], "with fresh beliefs the takeoff is proposed again later"
+    assert [p for p in _feed(0, snapshots_until=1100.0) if p["created_t"] > late] == []
+    consumer = PlannerConsumer(PARAMS, seed=0)
+    pipe = Pipeline(MemoryLog(), [consumer])
+    lon, lat = _ll(0.0, 0.0)
+    ulon, ulat = _ll(300.0, 300.0)
+    pipe.submit("belief_snapshot", 1000.0, _snapshot(1000.0, "surfaced", 990.0))
+    out = []
+    for k in range(40):
+        t = 1000.0 + 10.0 * k
+        evs = pipe.submit("boat_fix", t, {"t": t, "lat": lat, "lon": lon, "sog_mps": 2.0, "cog_deg": 90.0})
+        tel = {"t": t, "lat": ulat, "lon": ulon, "alt_m": 30.0, "landed": "in_air", "remaining_flight_s": 500.0}
+        evs += pipe.submit("uav_telemetry", t, {**tel, "mode": "GUIDED"})
+        out += [e.payload for e in evs if e.type == "proposal"]
+    stale = [p for p in out if p["created_t"] - 1000.0 > PARAMS.max_belief_age_s]
+    assert stale and stale[0]["kind"] == "return" and "old" in stale[0]["reason"], out
+    assert all(p["kind"] == "return" for p in stale)

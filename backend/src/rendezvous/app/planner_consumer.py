@@ -245,7 +245,7 @@ class PlannerConsumer:
             and (self.vehicle_returning or (self.last is not None and self.last.is_live(t)))
         ):
             return []  # a return, once under way, is kept until the UAV is on the deck
-        d = decide(st, self.params, self.rng, self.dive)
+        d = self._blind(st) or decide(st, self.params, self.rng, self.dive)
         self.last_decision = d
         kind = self._wanted_kind(st, d)
         if kind is None:
@@ -259,6 +259,20 @@ class PlannerConsumer:
                 self.loitered_s = 0.0
             self.current = (d.target[0], d.east, d.north)
         return [Emission("proposal", t, prop.model_dump(mode="json"))]
+
+    def _blind(self, st: PlanningState) -> PlanDecision | None:
+        """The decision when there is nothing to plan on, else None: the UAV grounded off the deck (it came down at
+        sea), or beliefs older than `max_belief_age_s` (the input stopped: a recorded encounter that ended, a dead
+        sensor link). Then no flight is proposed, and an airborne UAV is sent home."""
+        age = st.t - float((self.snapshot or {}).get("t", st.t))
+        off_deck = math.hypot(self.uav.east - st.boat.east, self.uav.north - st.boat.north)
+        if not st.uav.airborne and math.isfinite(self.uav.t) and off_deck > self.limits().deck_m:
+            why = f"the UAV is down {off_deck:.0f} m from the boat, off the deck: no takeoff"
+        elif age > self.params.max_belief_age_s:
+            why = f"the beliefs are {age:.0f} s old (no acoustic batch or clock since): nothing to fly to"
+        else:
+            return None
+        return PlanDecision(st.t, "return" if st.uav.airborne else "wait", None, None, None, None, why, ())
 
     def _wanted_kind(self, st: PlanningState, d: PlanDecision) -> DecisionKind | None:
         """Which proposal (if any) the decision calls for, given what was already proposed."""

@@ -72,6 +72,13 @@ class PlannerParams:
         le=1.0,
     )
     proposal_ttl_s: float = _f(30.0, "s", "proposals expire this long after they are made", gt=0.0, le=3600.0)
+    max_belief_age_s: float = _f(
+        120.0,
+        "s",
+        "beliefs older than this at a decision (no batch or clock since) are stale: no flight, the UAV is sent home",
+        gt=0.0,
+        le=86_400.0,
+    )
 
 
 @dataclass(frozen=True, slots=True)
