@@ -89,9 +89,10 @@ def boat_area(store: EventStore, encounter: str, margin_m: float = AREA_MARGIN_M
 
 
 def start_sim_vehicle(
-    home: tuple[float, float], time_scale: float, data_dir: Path
+    home: tuple[float, float], time_scale: float, data_dir: Path, flight_time_s: float = 900.0
 ) -> tuple[subprocess.Popen[bytes], str]:
-    """A simulated ArduCopter on the boat, as a separate process; returns it and the URL to listen on."""
+    """A simulated ArduCopter on the boat, as a separate process; returns it and the URL to listen on.
+    ``flight_time_s``: its battery, the planner's configured one (so a full battery means the same to both)."""
     with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
         s.bind(("127.0.0.1", 0))
         port = s.getsockname()[1]
@@ -111,6 +112,8 @@ def start_sim_vehicle(
         f"{home[1]:.7f}",
         "--time-scale",
         f"{time_scale:g}",
+        "--flight-time-min",
+        f"{flight_time_s / 60.0:g}",
     ]
     proc = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, preexec_fn=_die_with_parent)
     return proc, f"udpin:127.0.0.1:{port}"
@@ -167,7 +170,7 @@ def run(args: argparse.Namespace) -> int:
     settings.planner.proposal_ttl_s = min(3600.0, max(settings.planner.proposal_ttl_s, 30.0 * speed))
     vehicle = None
     if settings.demo.sim_uav and not settings.mavlink.url and home is not None:
-        vehicle, url = start_sim_vehicle(home, speed, Path(settings.server.data_dir))
+        vehicle, url = start_sim_vehicle(home, speed, Path(settings.server.data_dir), settings.planner.flight_time_s)
         settings.mavlink.url = url
         print(f"demo: simulated ArduCopter on the boat, MAVLink at {url}", flush=True)
     clock = ReplayClock(time.time(), speed)
