@@ -149,7 +149,9 @@ def test_a_new_target_must_beat_the_current_by_a_margin_growing_with_its_expecte
     cur = Alternative("goto", ("g1", 0), 700.0, 300.0, 300.0, 0.9)
     margin = P.switch_gain_s + P.switch_gain_frac * cur.expected_s
     close = Alternative("goto", ("g1", 1), -650.0, 350.0, cur.expected_s - margin + 5.0, 0.9)
-    assert _choose(s, P, [home, cur, close]).target == ("g1", 0)
+    kept = _choose(s, P, [home, cur, close])
+    assert kept.target == ("g1", 0)
+    assert kept.reason.endswith(f"kept on its target: another must gain > {margin:.0f} s"), kept.reason
     clear = replace(close, expected_s=cur.expected_s - margin - 5.0)
     assert _choose(s, P, [home, cur, clear]).target == ("g1", 1)
 
@@ -160,7 +162,8 @@ def test_in_flight_going_home_must_beat_flying_on_by_the_margin() -> None:
     assert _choose(s, P, [Alternative("return", None, 0.0, 0.0, 1.0, 1.0), cur]).action == "goto"
     far = replace(cur, expected_s=400.0)
     margin = P.switch_gain_s + P.switch_gain_frac * far.expected_s
-    assert _choose(s, P, [Alternative("return", None, 0.0, 0.0, 400.0 - margin + 1.0, 1.0), far]).action == "goto"
+    on = _choose(s, P, [Alternative("return", None, 0.0, 0.0, 400.0 - margin + 1.0, 1.0), far])
+    assert on.action == "goto" and on.reason.endswith(f"going home must gain > {margin:.0f} s to change the plan")
     assert _choose(s, P, [Alternative("return", None, 0.0, 0.0, 400.0 - margin - 1.0, 1.0), far]).action == "return"
 
 

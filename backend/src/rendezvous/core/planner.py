@@ -346,9 +346,12 @@ def _choose(state: PlanningState, params: PlannerParams, alts: list[Alternative]
     if not flights:
         return _decision(state, base, alts, "no candidate within a round trip")
     best = min(flights, key=lambda a: a.expected_s)
+    kept = ""
     if state.uav.airborne and state.current is not None:
         cur = next((a for a in flights if a.target == state.current), None)
         if cur is not None and best.expected_s > cur.expected_s - _switch_margin(params, cur):
+            if best is not cur:
+                kept = f"; kept on its target: another must gain > {_switch_margin(params, cur):.0f} s"
             best = cur
     # grounded, a takeoff must beat waiting by takeoff_gain_s. Airborne, going home is a change of plan like a new
     # target: it must beat flying on by the same margin (a tie - a whale the belief says is met now is met by
@@ -361,7 +364,9 @@ def _choose(state: PlanningState, params: PlannerParams, alts: list[Alternative]
         why = (f"{best.action} {best.target[0]}#{best.target[1]}" if best.target else best.action) + (
             f": E[T]={best.expected_s:.0f} s, met {best.p_success:.0%} vs {base.action} {base.expected_s:.0f} s"
         )
-        return _decision(state, best, alts, why)
+        if state.uav.airborne and base.expected_s < best.expected_s:
+            kept += f"; going home must gain > {_switch_margin(params, best):.0f} s to change the plan"
+        return _decision(state, best, alts, why + kept)
     return _decision(
         state, base, alts, f"{base.action}: E[T]={base.expected_s:.0f} s, best flight {best.expected_s:.0f} s"
     )
