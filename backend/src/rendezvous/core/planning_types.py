@@ -42,7 +42,13 @@ class PlannerParams:
     cruise_alt_m: float = _f(30.0, "m", "UAV flight altitude above the boat", gt=0.0, le=500.0)
     climb_mps: float = _f(3.0, "m/s", "UAV climb rate at takeoff", gt=0.0, le=20.0)
     descent_mps: float = _f(2.0, "m/s", "UAV descent rate when landing", gt=0.0, le=20.0)
-    reserve_s: float = _f(40.0, "s", "battery reserve never planned to be spent", ge=0.0, le=1800.0)
+    reserve_s: float = _f(
+        40.0,
+        "s",
+        "battery reserve never planned to be spent (the server uses the larger of this and [safety] reserve_s)",
+        ge=0.0,
+        le=1800.0,
+    )
     return_margin: float = _f(0.15, "", "fractional margin on every return-flight estimate", ge=0.0, le=2.0)
     swap_s: float = _f(180.0, "s", "battery swap time after landing", ge=0.0, le=3600.0)
     loiter_s: float = _f(60.0, "s", "time spent orbiting each candidate before the next", gt=0.0, le=1800.0)
