@@ -23,6 +23,8 @@ def build_consumers(settings: Any, seed: int = 0) -> list[Consumer]:
     estimator = EstimatorConsumer(core_params(settings, "estimator"), seed=seed, dive_model=SurfacingOdds(dive))
     planner_params = core_params(settings, "planner")
     reserve = max(planner_params.reserve_s, settings.safety.reserve_s)
-    planner_params = dataclasses.replace(planner_params, reserve_s=reserve)
+    # beliefs are refreshed at every clock tick at least: they are stale only after two ticks without one
+    max_age = max(planner_params.max_belief_age_s, 2.0 * settings.server.clock_tick_s)
+    planner_params = dataclasses.replace(planner_params, reserve_s=reserve, max_belief_age_s=max_age)
     planner = PlannerConsumer(planner_params, seed=seed + 1, dive_params=dive)
     return [estimator, planner]
