@@ -94,7 +94,7 @@ def test_autonomy_needs_the_decision_kind_in_autonomous_mode(runtime: Any) -> No
     assert v.sent[-1][0] == "takeoff" and v.sent[-1][1]["alt_m"] == runtime.settings.safety.takeoff_alt_m
     runtime.view.autonomy_suspended = {"to": "LOITER"}
     out = cp.submit("autonomy", "takeoff", {}, "system")
-    assert not out.accepted and "pilot takeover" in (out.reason or "")
+    assert not out.accepted and "autonomy suspended" in (out.reason or "")
     assert cp.submit("autonomy", "stop", {}, "system").accepted, "stop is always allowed"
 
 

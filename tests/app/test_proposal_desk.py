@@ -200,3 +200,57 @@ def test_while_autonomy_is_suspended_an_autonomous_proposal_stays_pending_for_th
     assert [(s[0], s[2]) for s in v.sent] == [("goto", "proposal")]
     desk.close()
     rt.stop()
+
+
+def test_resuming_autonomy_runs_the_proposal_left_pending_during_the_takeover(tmp_path: Path) -> None:
+    """Found in the demo: a return proposed while a pilot had the UAV stayed pending after the resume, the planner
+    kept it as under way, and the UAV flew on to its battery failsafe."""
+    v = FakeVehicle(airborne=True)
+    # the stand-in "return" flies a goto, a target decision at the check point: both kinds autonomous
+    rt, desk = _start(tmp_path, ManualClock(NOW), v, {"return": "autonomous", "target": "autonomous"})
+    rt.view.autonomy_suspended = {"t": NOW, "from": "GUIDED", "to": "LOITER"}
+    _propose(rt, proposal("r1", kind="return"))
+    time.sleep(0.2)
+    assert v.sent == []
+    rt.store.append_async(
+        [
+            (
+                "operator_action",
+                NOW,
+                {"type": "operator_action", "t": NOW, "role": "operator", "action": "autonomy_resumed", "detail": {}},
+            )
+        ],
+        rt.encounter,
+        notify=True,
+    ).result()
+    assert rt.drain()
+    assert _wait_for(lambda: bool(v.sent)), "the resume must run the pending return"
+    assert [(s[0], s[2]) for s in v.sent] == [("goto", "autonomy")]
+    desk.close()
+    rt.stop()
+
+
+def test_a_kind_set_to_autonomous_runs_its_pending_proposal_and_one_taken_back_waits(tmp_path: Path) -> None:
+    v = FakeVehicle(airborne=True)
+    rt, desk = _start(tmp_path, ManualClock(NOW), v)
+    _propose(rt, proposal("t1", kind="target"))
+
+    def set_mode(mode: str) -> None:
+        payload = {
+            "type": "operator_action",
+            "t": NOW,
+            "role": "operator",
+            "action": "set_mode",
+            "detail": {"kind": "target", "mode": mode},
+        }
+        rt.store.append_async([("operator_action", NOW, payload)], rt.encounter, notify=True).result()
+        assert rt.drain()
+
+    set_mode("autonomous")
+    assert _wait_for(lambda: bool(v.sent)) and [(s[0], s[2]) for s in v.sent] == [("goto", "autonomy")]
+    set_mode("approve")
+    _propose(rt, proposal("t2", kind="target"))
+    time.sleep(0.2)
+    assert len(v.sent) == 1 and rt.view.proposals["t2"]["status"] == "pending"
+    desk.close()
+    rt.stop()

@@ -103,7 +103,7 @@ export class Banners {
     if (sus) {
       const from = typeof sus.from === "string" ? sus.from : "?";
       const to = typeof sus.to === "string" ? sus.to : "?";
-      const said = typeof sus.statustext === "string" && sus.statustext ? ` (last autopilot message: “${sus.statustext}”)` : "";
+      const said = typeof sus.statustext === "string" && sus.statustext ? ` (the autopilot’s last message before it: “${sus.statustext}”)` : "";
       setText(this.suspendedText, `AUTONOMY SUSPENDED: the mode changed ${from} → ${to}, not by Rendezvous: a pilot or `
         + `the autopilot's own failsafe${said}. Nothing flies on its own until resumed.`);
     }

@@ -169,6 +169,6 @@ class CheckPoint:
             if mode != "autonomous":
                 return f"{decision or kind} decisions are not autonomous (mode {mode})"
             if self.runtime.view.autonomy_suspended:
-                return "autonomy suspended after a pilot takeover; an operator must resume it"
+                return "autonomy suspended after a mode change Rendezvous did not command; an operator must resume it"
             return None
         return f"unknown command origin {origin!r}"

@@ -128,9 +128,20 @@ class ProposalDesk:
     # ---------------------------------------------------------------- autonomy
 
     def on_event(self, ev: StoredEvent) -> None:
-        """Live events only: queue an autonomous proposal for execution (off the dispatcher thread)."""
-        if ev.type == "proposal" and self.runtime.view.modes.get(ev.payload.get("kind")) == "autonomous":
+        """Live events only: queue an autonomous proposal for execution (off the dispatcher thread). When autonomy
+        is resumed, or a kind is set to autonomous, the proposals still pending that it now covers are queued too
+        (a return proposed during a takeover would otherwise wait for an operator who just handed over)."""
+        view = self.runtime.view
+        if ev.type == "proposal" and view.modes.get(ev.payload.get("kind")) == "autonomous":
             self._queue.put((str(ev.payload.get("id")), ev.seq))
+        elif ev.type == "operator_action":
+            action, detail = ev.payload.get("action"), ev.payload.get("detail") or {}
+            if action == "autonomy_resumed" or (action == "set_mode" and detail.get("mode") == "autonomous"):
+                kinds = {detail.get("kind")} if action == "set_mode" else None
+                for pid, prop in list(view.proposals.items()):
+                    if prop.get("status") == "pending" and (kinds is None or prop.get("kind") in kinds):
+                        if kinds is not None or view.modes.get(prop.get("kind")) == "autonomous":
+                            self._queue.put((pid, ev.seq))
 
     def _view_has(self, seq: int) -> bool:
         """Wait (wall clock, at most VIEW_WAIT_S) until the live view has applied the event `seq`."""
@@ -150,7 +161,11 @@ class ProposalDesk:
             if not self._view_has(seq):
                 log.warning("autonomous proposal %s not run: not in the live view %.0f s after it", pid, VIEW_WAIT_S)
                 continue
-            if self.runtime.view.autonomy_suspended:
+            view = self.runtime.view
+            kind = (view.proposals.get(pid) or {}).get("kind")
+            if view.modes.get(kind) != "autonomous":
+                continue  # the operator took the kind back meanwhile: it waits for an approval
+            if view.autonomy_suspended:
                 log.info("autonomous proposal %s left pending: autonomy is suspended", pid)
                 continue
             try:

@@ -74,8 +74,15 @@ class HomeFollower:
         moved = math.hypot((lat - la) * 111_320.0, lon_delta_deg(lon, lo) * 111_320.0 * math.cos(math.radians(lat)))
         return moved >= self.min_move_m or now - t >= self.max_age_s
 
+    def poll_s(self) -> float:
+        """Wall seconds between looks at the boat: 2 s of event time. A replay at 20x moves the boat 20 times farther
+        per wall second; a home updated every 2 wall seconds left the deck 100 m behind it (the vehicle looked down
+        at sea)."""
+        return 2.0 / max(float(getattr(self.runtime.clock, "speed", 1.0)), 1.0)
+
     def _run(self) -> None:
-        while not self._stop.wait(2.0):
+        period = self.poll_s()
+        while not self._stop.wait(period):
             boat = self.runtime.view.boat
             if not boat or self.bridge.state().get("link") != "ok":
                 continue
