@@ -203,3 +203,27 @@ def test_takeoff_does_not_rearm_after_a_takeover(monkeypatch: pytest.MonkeyPatch
             assert gs.snapshot().armed is False and gs.snapshot().mode == "LOITER"
         finally:
             gs.close()
+
+
+def test_a_late_heartbeat_of_a_mode_we_asked_for_is_not_a_takeover() -> None:
+    """Found in the demo: an orbit's switch to CIRCLE was acked, the next go-to set its expectations to GUIDED before
+    the CIRCLE heartbeat came, and that heartbeat suspended autonomy as a pilot's takeover."""
+    with vehicle_thread(14651, "arducopter"):
+        gs = connect(14651, rates_hz={})
+        changes: list[tuple[str | None, str, bool]] = []
+        gs.on_mode_change.append(lambda old, new, commanded: changes.append((old, new, commanded)))
+        try:
+            assert gs.set_mode("GUIDED").ok and gs.wait_for(lambda v: v.mode == "GUIDED", 3.0)
+            gs.commanded_modes["CIRCLE"] = time.monotonic()  # asked for; its heartbeat not seen yet
+            gs.expected_modes = {"GUIDED"}  # the next go-to's expectations
+            assert gs.other_mode_in_flight("GUIDED"), "a go-to now must set GUIDED again, whatever the cache says"
+            gs.send(lambda mav: mav.set_mode_send(1, 1, 7))  # the vehicle switches to CIRCLE
+            assert gs.wait_for(lambda v: v.mode == "CIRCLE", 3.0)
+            gs.send(lambda mav: mav.set_mode_send(1, 1, 5))  # LOITER, which nobody asked for
+            assert gs.wait_for(lambda v: v.mode == "LOITER", 3.0)
+            assert [c for c in changes if c[1] in ("CIRCLE", "LOITER")] == [
+                ("GUIDED", "CIRCLE", True),
+                ("CIRCLE", "LOITER", False),
+            ]
+        finally:
+            gs.close()

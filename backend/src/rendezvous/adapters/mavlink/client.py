@@ -28,6 +28,7 @@ __all__ = ["AckResult", "GroundStation", "StepCallback", "StepEvent"]
 GCS_SYSID, GCS_COMPID = 255, 190  # MAV_COMP_ID_MISSIONPLANNER
 CMD_SET_MESSAGE_INTERVAL, CMD_REQUEST_MESSAGE = 511, 512
 DEFAULT_RATES_HZ = {33: 5.0, 1: 1.0, 147: 1.0, 245: 1.0, 242: 0.5}
+COMMANDED_MODE_GRACE_S = 5.0  # a commanded mode whose heartbeat comes this late is still ours
 
 
 class GroundStation(CommandProtocol):
@@ -59,6 +60,10 @@ class GroundStation(CommandProtocol):
         self.link: Literal["connecting", "ok", "lost"] = "connecting"
         self.link_since = clock()
         self.expected_modes: set[str] = set()
+        # modes we asked for (monotonic s): a change to one of them is ours even when its heartbeat comes after the
+        # next command has set other expectations (an orbit's CIRCLE switch overtaken by the next go-to)
+        self.commanded_modes: dict[str, float] = {}
+        self.flight_gen = 0  # bumped by every flight command: a deferred step of an older one must not run
         self.on_message: list[Callable[[Any], None]] = []  # every vehicle message, raw (forwarding, tlog)
         self.on_sent: list[Callable[[bytes], None]] = []  # every packet we send (tlog)
         self.on_link: list[Callable[[str], None]] = []
@@ -179,7 +184,7 @@ class GroundStation(CommandProtocol):
                 if self.link != "ok":
                     self._set_link("ok")
         if changed is not None:
-            commanded = old is None or changed in self.expected_modes
+            commanded = old is None or changed in self.expected_modes or self.recently_commanded(changed)
             for cb2 in self.on_mode_change:
                 cb2(old, changed, commanded)
         if mtype == "GLOBAL_POSITION_INT" and self.pending_circle is not None:
@@ -253,7 +258,20 @@ class GroundStation(CommandProtocol):
         except KeyError:
             return AckResult(False, "failed", f"mode {name} unknown for this autopilot")
         self.expected_modes.add(name)
+        self.commanded_modes[name] = time.monotonic()
         return self.command(176, p, step=f"mode {name}", done=lambda v: v.mode == name, on_step=on_step)
+
+    def recently_commanded(self, name: str) -> bool:
+        """We asked for mode `name` within COMMANDED_MODE_GRACE_S."""
+        t = self.commanded_modes.get(name)
+        return t is not None and time.monotonic() - t <= COMMANDED_MODE_GRACE_S
+
+    def other_mode_in_flight(self, name: str) -> bool:
+        """The latest mode we asked for, within the grace, is not `name`: the cached mode may not show it yet."""
+        if not self.commanded_modes:
+            return False
+        last, t = max(self.commanded_modes.items(), key=lambda kv: kv[1])
+        return last != name and time.monotonic() - t <= COMMANDED_MODE_GRACE_S
 
     def arm(self, on_step: StepCallback | None = None) -> AckResult:
         return self.command(400, (1.0,), step="arm", done=lambda v: bool(v.armed), on_step=on_step)

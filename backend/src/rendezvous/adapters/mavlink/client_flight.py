@@ -63,6 +63,7 @@ def _amsl(view: VehicleView, alt_m: float) -> float | None:
 def _expect(gs: GroundStation, *names: str) -> None:
     gs.pending_circle = None
     gs.expected_modes = set(names)
+    gs.flight_gen += 1
 
 
 def takeoff(gs: GroundStation, alt_m: float, on_step: StepCallback | None) -> AckResult:
@@ -152,7 +153,7 @@ def goto(
     done: list[AckResult] = []
     if view.autopilot == "ardupilot":
         _expect(gs, "GUIDED")
-        if view.mode != "GUIDED":
+        if view.mode != "GUIDED" or gs.other_mode_in_flight("GUIDED"):  # an orbit's CIRCLE may not show yet
             r = gs.set_mode("GUIDED", on_step)
             if not r.ok:
                 return r
@@ -218,9 +219,11 @@ def check_circle_arrival(gs: GroundStation) -> None:
     de = math.radians(lon_delta_deg(view.lon, lon)) * EARTH_R * math.cos(math.radians(lat))
     if math.hypot(dn, de) <= ARRIVED_M and abs(view.alt_m - alt_m) <= ARRIVED_ALT_M:
         gs.pending_circle = None
+        gen = gs.flight_gen
 
         def circle() -> None:
-            gs.set_mode("CIRCLE", on_step)
+            if gs.flight_gen == gen:  # not overtaken by another flight command while queued
+                gs.set_mode("CIRCLE", on_step)
 
         gs.post_job(circle)
 
