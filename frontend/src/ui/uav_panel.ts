@@ -10,7 +10,7 @@ import { commandSummaries } from "../state/commands";
 import { serverNow } from "../state/selectors";
 import type { ConsoleState } from "../state/types";
 import {
-  ACTION_LABEL, allowedActions, formatFlightTime, linkState, reachRadiusM, reserveS, uavView, type UavAction,
+  ACTION_LABEL, allowedActions, formatFlightTime, linkState, offDeckM, reachRadiusM, reserveS, uavView, type UavAction,
 } from "../state/uav";
 import { DiveClockPanel } from "./dive_clock";
 import { h, setAttrs, setText } from "./dom";
@@ -91,6 +91,8 @@ export class UavPanel {
     setText(this.v.reach, reach === null ? "—" : formatDistance(reach));
     setAttrs(this.v.reach, { "data-m": reach === null ? "" : String(Math.round(reach)) });
     const allowed = new Set(allowedActions(v, link));
+    // down at sea: nothing launches it (the check point refuses it too)
+    if (offDeckM(state) !== null) allowed.delete("takeoff");
     for (const [a, b] of this.buttons) {
       b.hidden = !allowed.has(a);
       b.disabled = this.control.busy;
