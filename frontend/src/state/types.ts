@@ -182,7 +182,7 @@ export interface ConsoleState {
   commands: CommandRecord[];
   /** per decision kind; null until the server said (snapshot `modes`) */
   modes: Record<DecisionKind, DecisionMode> | null;
-  /** set after a pilot takeover (operator_action autonomy_suspended) until resumed */
+  /** set after a mode change Rendezvous did not command (operator_action autonomy_suspended) until resumed */
   autonomySuspended: Record<string, unknown> | null;
   /** pending proposals (expired ones are moved to `resolved` as the server clock passes expires_t) */
   proposals: Record<string, unknown>[];

@@ -54,7 +54,9 @@ async def set_mode(body: ModeChange, request: Request, role: OperatorRole) -> di
     return {"modes": dict(rt.view.modes)}
 
 
-@router.post("/api/v1/uav/resume-autonomy", summary="Resume autonomy after a pilot takeover (operator)")
+@router.post(
+    "/api/v1/uav/resume-autonomy", summary="Resume autonomy after a takeover by a pilot or the autopilot (operator)"
+)
 async def resume_autonomy(request: Request, role: OperatorRole) -> dict[str, Any]:
     rt = request.app.state.runtime
     cp = request.app.state.checkpoint
