@@ -69,7 +69,17 @@ def _start(tmp_path: Path, clock: ManualClock, vehicle: FakeVehicle, modes: dict
 
 
 def _propose(rt: Any, p: dict[str, Any]) -> None:
-    rt.store.append_async([("want_proposal", NOW, {"p": p})], rt.encounter, notify=True).result()
+    _log(rt, "want_proposal", {"p": p})
+
+
+def _act(rt: Any, action: str, detail: dict[str, Any] | None = None) -> None:
+    """An operator action (resume, set_mode, ...) as the routes log it."""
+    payload = {"type": "operator_action", "t": NOW, "role": "operator", "action": action, "detail": detail or {}}
+    _log(rt, "operator_action", payload)
+
+
+def _log(rt: Any, type_: str, payload: dict[str, Any]) -> None:
+    rt.store.append_async([(type_, NOW, payload)], rt.encounter, notify=True).result()
     assert rt.drain()
 
 
@@ -212,18 +222,7 @@ def test_resuming_autonomy_runs_the_proposal_left_pending_during_the_takeover(tm
     _propose(rt, proposal("r1", kind="return"))
     time.sleep(0.2)
     assert v.sent == []
-    rt.store.append_async(
-        [
-            (
-                "operator_action",
-                NOW,
-                {"type": "operator_action", "t": NOW, "role": "operator", "action": "autonomy_resumed", "detail": {}},
-            )
-        ],
-        rt.encounter,
-        notify=True,
-    ).result()
-    assert rt.drain()
+    _act(rt, "autonomy_resumed")
     assert _wait_for(lambda: bool(v.sent)), "the resume must run the pending return"
     assert [(s[0], s[2]) for s in v.sent] == [("goto", "autonomy")]
     desk.close()
@@ -234,21 +233,9 @@ def test_a_kind_set_to_autonomous_runs_its_pending_proposal_and_one_taken_back_w
     v = FakeVehicle(airborne=True)
     rt, desk = _start(tmp_path, ManualClock(NOW), v)
     _propose(rt, proposal("t1", kind="target"))
-
-    def set_mode(mode: str) -> None:
-        payload = {
-            "type": "operator_action",
-            "t": NOW,
-            "role": "operator",
-            "action": "set_mode",
-            "detail": {"kind": "target", "mode": mode},
-        }
-        rt.store.append_async([("operator_action", NOW, payload)], rt.encounter, notify=True).result()
-        assert rt.drain()
-
-    set_mode("autonomous")
+    _act(rt, "set_mode", {"kind": "target", "mode": "autonomous"})
     assert _wait_for(lambda: bool(v.sent)) and [(s[0], s[2]) for s in v.sent] == [("goto", "autonomy")]
-    set_mode("approve")
+    _act(rt, "set_mode", {"kind": "target", "mode": "approve"})
     _propose(rt, proposal("t2", kind="target"))
     time.sleep(0.2)
     assert len(v.sent) == 1 and rt.view.proposals["t2"]["status"] == "pending"

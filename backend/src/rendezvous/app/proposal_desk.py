@@ -134,14 +134,19 @@ class ProposalDesk:
         view = self.runtime.view
         if ev.type == "proposal" and view.modes.get(ev.payload.get("kind")) == "autonomous":
             self._queue.put((str(ev.payload.get("id")), ev.seq))
-        elif ev.type == "operator_action":
-            action, detail = ev.payload.get("action"), ev.payload.get("detail") or {}
-            if action == "autonomy_resumed" or (action == "set_mode" and detail.get("mode") == "autonomous"):
-                kinds = {detail.get("kind")} if action == "set_mode" else None
-                for pid, prop in list(view.proposals.items()):
-                    if prop.get("status") == "pending" and (kinds is None or prop.get("kind") in kinds):
-                        if kinds is not None or view.modes.get(prop.get("kind")) == "autonomous":
-                            self._queue.put((pid, ev.seq))
+            return
+        if ev.type != "operator_action":
+            return
+        action, detail = ev.payload.get("action"), ev.payload.get("detail") or {}
+        if action == "autonomy_resumed":
+            kinds = {k for k, mode in view.modes.items() if mode == "autonomous"}
+        elif action == "set_mode" and detail.get("mode") == "autonomous":
+            kinds = {detail.get("kind")}
+        else:
+            return
+        for pid, prop in list(view.proposals.items()):
+            if prop.get("status") == "pending" and prop.get("kind") in kinds:
+                self._queue.put((pid, ev.seq))
 
     def _view_has(self, seq: int) -> bool:
         """Wait (wall clock, at most VIEW_WAIT_S) until the live view has applied the event `seq`."""
