@@ -47,10 +47,14 @@ class Tokens:
         return found
 
 
-def bearer(request: Request) -> str | None:
-    header = request.headers.get("authorization", "")
+def bearer_value(header: str) -> str | None:
+    """The token of an `Authorization: Bearer <token>` header value, else None."""
     scheme, _, value = header.partition(" ")
     return value.strip() if scheme.lower() == "bearer" and value.strip() else None
+
+
+def bearer(request: Request) -> str | None:
+    return bearer_value(request.headers.get("authorization", ""))
 
 
 def require(roles: frozenset[str]) -> Callable[[Request], Awaitable[str]]:

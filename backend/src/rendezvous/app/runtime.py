@@ -15,11 +15,13 @@ import logging
 import queue
 import threading
 import time
+from collections.abc import Callable
 from datetime import UTC, datetime
 from typing import Any
 
 from pydantic import BaseModel
 
+from rendezvous.adapters.ingest_parse import Rejected, load_json
 from rendezvous.adapters.store import EventStore
 from rendezvous.app.clock import Clock, SystemClock
 from rendezvous.app.health import InputHealth
@@ -28,8 +30,11 @@ from rendezvous.app.live_view import LiveView
 from rendezvous.app.pipeline import Pipeline
 from rendezvous.app.pipeline_types import Consumer, StoredEvent
 from rendezvous.app.settings import core_params
+from rendezvous.contracts.events import AcousticAoaBatch, VhfAoa, VhfPulse
 
 log = logging.getLogger(__name__)
+#: What a JSON sensor input (an HTTP body or a UDP datagram) parses to.
+SensorInput = AcousticAoaBatch | VhfPulse | VhfAoa
 
 
 class StoreLog:
@@ -221,6 +226,20 @@ class Runtime:
     def ingest_blocking(self, model: BaseModel) -> int:
         """Log one input from a non-async thread and wait until it is durable."""
         return self.store.append_async([self._row(model)], self.encounter, notify=True).result()[0]
+
+    def admit(self, source: str, parse: Callable[[Any], SensorInput], raw: bytes) -> SensorInput:
+        """The validated input in a raw JSON body or datagram (`load_json`, `parse`, then the clock check).
+
+        A refusal is counted and persisted with its reason (`reject`), then raised as `Rejected`."""
+        try:
+            model = parse(load_json(raw, self.settings.ingest.max_datagram_bytes))
+            skew = self.check_clock(model.t)
+            if skew:
+                raise Rejected("time out of range", skew)
+        except Rejected as err:
+            self.reject(source, err.reason, raw[:200])
+            raise
+        return model
 
     def reject(self, source: str, reason: str, sample: bytes | str | None = None) -> None:
         """Count and persist a rejected input."""

@@ -20,6 +20,7 @@ from rendezvous import __version__
 from rendezvous.adapters.nmea import NmeaAssembler
 from rendezvous.app.auth import Tokens
 from rendezvous.app.checkpoint import CheckPoint
+from rendezvous.app.fast_ingest import FastIngest
 from rendezvous.app.proposal_desk import ProposalDesk
 from rendezvous.app.routes import events, health, ingest, proposals, science, uav, whatif, ws
 from rendezvous.app.runtime import Runtime
@@ -39,7 +40,10 @@ def create_app(
     frontend_dir: Path | None = FRONTEND_DIST,
     udp: bool = True,
     on_started: Callable[[Runtime], Any] | None = None,
+    fast_ingest: bool = True,
 ) -> FastAPI:
+    """The app. `fast_ingest` False leaves the sensor-input routes to FastAPI alone (tests compare the two)."""
+
     @contextlib.asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
         runtime.hub.bind(asyncio.get_running_loop())
@@ -63,7 +67,11 @@ def create_app(
         version=__version__,
         summary="Whale rendezvous console: sensor ingest, beliefs, UAV commands, encounter log",
         lifespan=lifespan,
+        # No OpenTelemetry on the boat: FastAPI's per-request check for a configured provider is skipped.
+        telemetry={"tracing": False, "metrics": False, "logs": False},
     )
+    if fast_ingest:
+        app.add_middleware(FastIngest, runtime=runtime, tokens=tokens)
     app.state.runtime = runtime
     app.state.tokens = tokens
     app.state.checkpoint = checkpoint or CheckPoint(runtime)

@@ -12,7 +12,7 @@ import socket
 from collections.abc import Callable
 from typing import Any
 
-from rendezvous.adapters.ingest_parse import Rejected, load_json, parse_acoustic, parse_vhf
+from rendezvous.adapters.ingest_parse import Rejected, parse_acoustic, parse_vhf
 from rendezvous.adapters.nmea import NmeaAssembler, NmeaError
 
 log = logging.getLogger(__name__)
@@ -36,12 +36,8 @@ class _Protocol(asyncio.DatagramProtocol):
 def json_handler(runtime: Any, source: str, parse: Callable[[Any], Any]) -> Callable[[bytes], None]:
     def handle(data: bytes) -> None:
         try:
-            model = parse(load_json(data, runtime.settings.ingest.max_datagram_bytes))
-            skew = runtime.check_clock(model.t)
-            if skew:
-                raise Rejected("time out of range", skew)
-        except Rejected as err:
-            runtime.reject(source, err.reason, data[:200])
+            model = runtime.admit(source, parse, data)
+        except Rejected:
             return
         runtime.ingest_nowait(model)
         runtime.input_health.accept(source)

@@ -112,6 +112,7 @@ def serve(
         ws="websockets-sansio",
         loop="uvloop",
         http="httptools",
+        proxy_headers=False,  # served directly on the boat LAN, no proxy in front; a per-request cost spared
     )
     try:
         uvicorn.Server(config).run()

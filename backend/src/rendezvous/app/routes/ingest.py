@@ -10,9 +10,10 @@ from typing import Any
 
 from fastapi import APIRouter, HTTPException, Request
 
-from rendezvous.adapters.ingest_parse import Rejected, load_json, parse_acoustic, parse_vhf
+from rendezvous.adapters.ingest_parse import Rejected
 from rendezvous.adapters.nmea import NmeaError
 from rendezvous.app.auth import IngestRole, OperatorRole
+from rendezvous.app.fast_ingest import ROUTES, accept, rejection_detail
 from rendezvous.contracts.events import AcousticAoaBatch, LastSeenDiving, OperatorAction, VhfAoa
 
 router = APIRouter()
@@ -23,19 +24,11 @@ def _body_schema(model: Any) -> dict[str, Any]:
 
 
 async def _accept(request: Request, source: str, parse: Any) -> dict[str, Any]:
-    rt = request.app.state.runtime
-    raw = await request.body()
+    """The route's answer; `FastIngest` gives the same one to an authorised caller before routing."""
     try:
-        model = parse(load_json(raw, rt.settings.ingest.max_datagram_bytes))
-        skew = rt.check_clock(model.t)
-        if skew:
-            raise Rejected("time out of range", skew)
+        return await accept(request.app.state.runtime, source, parse, await request.body())
     except Rejected as err:
-        rt.reject(source, err.reason, raw[:200])
-        raise HTTPException(422, {"reason": err.reason, "detail": err.detail}) from err
-    seq = await rt.ingest(model)
-    rt.input_health.accept(source)
-    return {"seq": seq, "durable": True}
+        raise HTTPException(422, rejection_detail(err)) from err
 
 
 @router.post(
@@ -45,7 +38,7 @@ async def _accept(request: Request, source: str, parse: Any) -> dict[str, Any]:
     openapi_extra=_body_schema(AcousticAoaBatch),
 )
 async def ingest_acoustic(request: Request, role: IngestRole) -> dict[str, Any]:
-    return await _accept(request, "http_acoustic", parse_acoustic)
+    return await _accept(request, *ROUTES["/api/ingest/acoustic"])
 
 
 @router.post(
@@ -55,7 +48,7 @@ async def ingest_acoustic(request: Request, role: IngestRole) -> dict[str, Any]:
     openapi_extra=_body_schema(VhfAoa),
 )
 async def ingest_vhf(request: Request, role: IngestRole) -> dict[str, Any]:
-    return await _accept(request, "http_vhf", parse_vhf)
+    return await _accept(request, *ROUTES["/api/ingest/vhf"])
 
 
 @router.post(
