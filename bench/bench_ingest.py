@@ -15,6 +15,7 @@ import json
 import re
 import shutil
 import socket
+import sqlite3
 import statistics
 import subprocess
 import tempfile
@@ -44,7 +45,7 @@ def _wrk(server: ServerProcess, seconds: int, concurrency: int) -> float | None:
             f'wrk.headers["Content-Type"] = "application/json"\n'
             f'wrk.headers["Authorization"] = "{auth("ingest")["Authorization"]}"\n'
         )
-        before = int(server.health()["last_seq"])
+        before = _logged(server)
         out = subprocess.run(
             ["wrk", "-t1", f"-c{concurrency}", f"-d{seconds}s", "-s", str(lua), f"{server.base}/api/ingest/acoustic"],
             capture_output=True,
@@ -54,8 +55,10 @@ def _wrk(server: ServerProcess, seconds: int, concurrency: int) -> float | None:
     if "Non-2xx" in out:
         raise RuntimeError(f"wrk saw errors:\n{out}")
     m = re.search(r"Requests/sec:\s+([0-9.]+)", out)
-    assert m, out
-    assert int(server.health()["last_seq"]) > before
+    done = re.search(r"([0-9]+) requests in", out)
+    assert m and done, out
+    # Every request wrk counted got its 201, so it is in the log (wrk's last requests in flight may add a few more).
+    assert _logged(server) - before >= int(done.group(1)), out
     return float(m.group(1))
 
 
@@ -75,17 +78,29 @@ async def _http(server: ServerProcess, n: int, concurrency: int) -> float:
         return per * concurrency / (time.perf_counter() - t0)
 
 
-def _udp(server: ServerProcess, n: int) -> float:
+def _udp(server: ServerProcess, n: int) -> tuple[float, int]:
+    """Batches/s from the first datagram until the log holds them all (or 60 s), and how many never got there."""
     data = json.dumps(batch(t=time.time())).encode()
-    start_seq = int(server.health()["last_seq"])
+    start = _logged(server)
     sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
     t0 = time.perf_counter()
     for _ in range(n):
         sock.sendto(data, ("127.0.0.1", server.udp["acoustic"]))
-    while int(server.health()["last_seq"]) < start_seq + n and time.perf_counter() - t0 < 60:
-        time.sleep(0.01)
-    got = int(server.health()["last_seq"]) - start_seq
-    return got / (time.perf_counter() - t0)
+    while (got := _logged(server) - start) < n and time.perf_counter() - t0 < 60:
+        time.sleep(0.02)
+    return got / (time.perf_counter() - t0), n - got
+
+
+def _logged(server: ServerProcess) -> int:
+    """Acoustic batches in the server's durable log, read from its SQLite file (read-only, beside the server).
+
+    Not `/api/health`'s `last_seq`: that is the view's latest seq, which counts the derived events too and runs
+    ahead of the inputs while the estimator has a backlog."""
+    db = sqlite3.connect(f"file:{server.data_dir / 'rendezvous.sqlite3'}?mode=ro", uri=True)
+    try:
+        return int(db.execute("SELECT count(*) FROM events WHERE type = 'acoustic_aoa_batch'").fetchone()[0])
+    finally:
+        db.close()
 
 
 def _store(n: int, threads: int) -> float:
@@ -123,7 +138,7 @@ def main() -> None:
                     wrk_rates.append(rate)
                 if trial == 0:
                     py_rate = asyncio.run(_http(server, 3000, 32))
-                    udp_rate = _udp(server, 6000)
+                    udp_rate, udp_lost = _udp(server, 6000)
             finally:
                 server.stop()
             if rate is None:
@@ -137,6 +152,7 @@ def main() -> None:
             "http_batches_per_s_wrk_trials": [round(r) for r in wrk_rates],
             "http_batches_per_s_python_client": round(py_rate),
             "udp_batches_per_s": round(udp_rate),
+            "udp_datagrams_lost": udp_lost,
             "store_batches_per_s": round(store_rate),
             "target": {"floor": FLOOR, "goal": GOAL, "unit": "batches/s to the durable log"},
             "floor_ratio_udp": round(udp_rate / FLOOR, 2),

@@ -5,6 +5,7 @@ from __future__ import annotations
 import asyncio
 import json
 from pathlib import Path
+from types import SimpleNamespace
 from typing import Any
 
 import pytest
@@ -77,11 +78,10 @@ def test_an_authorised_input_never_reaches_the_route(tmp_path: Path, monkeypatch
 
 
 class _Runtime:
-    """Enough of a Runtime for the middleware alone: counts what would be logged or refused."""
+    """Enough of a Runtime for the middleware alone: keeps what would be logged or refused."""
 
-    class settings:
-        class ingest:
-            max_datagram_bytes = 600
+    settings = SimpleNamespace(ingest=SimpleNamespace(max_datagram_bytes=600))
+    input_health = SimpleNamespace(accept=lambda source: None)
 
     def __init__(self) -> None:
         self.rejected: list[tuple[str, str, bytes]] = []
@@ -96,11 +96,6 @@ class _Runtime:
 
     async def ingest(self, model: Any) -> int:
         return 7
-
-    class input_health:
-        @staticmethod
-        def accept(source: str) -> None:
-            pass
 
 
 class _Tokens:
