@@ -60,6 +60,12 @@ describe("snapshot", () => {
     assert.equal(s.eventsApplied, 2);
   });
 
+  it("knows whether the server's reserve guard sends the UAV home (on unless the safety settings say off)", () => {
+    assert.equal(reduce(initialState(), snapshot(7), 0).autoReturn, true);
+    assert.equal(reduce(initialState(), snapshot(7, { safety: { reserve_s: 120, auto_return: true } }), 0).autoReturn, true);
+    assert.equal(reduce(initialState(), snapshot(7, { safety: { reserve_s: 120, auto_return: false } }), 0).autoReturn, false);
+  });
+
   it("survives a malformed state", () => {
     const s = reduce(initialState(), { type: "snapshot", seq: 1, server_time: T0, state: { boat_track: "x",
       acoustic: [null, { seq: "a" }], boat: { lat: "n" }, beliefs: 3 } as unknown as Record<string, unknown> }, 0);

@@ -126,3 +126,30 @@ def test_more_battery_never_turns_an_allowed_goto_into_a_refusal(
     lo = safety.check("goto", target, UavState(LAT0, LON0, 30.0, 50.0, remaining, True, True), boat, Limits())
     hi = safety.check("goto", target, UavState(LAT0, LON0, 30.0, 50.0, remaining + extra, True, True), boat, Limits())
     assert hi.allowed or not lo.allowed
+
+
+@settings(max_examples=300, deadline=None, derandomize=True)
+@given(
+    ue=coord,
+    un=coord,
+    alt=st.floats(2.0, 120.0),
+    speed=st.floats(0.0, 8.0),
+    heading=st.floats(0.0, 2 * math.pi),
+    remaining=st.floats(0.0, 2400.0),
+    lead=st.floats(0.0, 60.0),
+)
+def test_the_reserve_guard_never_waits_past_what_the_check_point_allows(
+    ue: float, un: float, alt: float, speed: float, heading: float, remaining: float, lead: float
+) -> None:
+    """While the guard keeps quiet, staying where the UAV is (a go-to to its own position) is still allowed, and
+    its flown way home (the time-stepped simulation) fits the flight left with the reserve: the guard never lets
+    inaction spend the reserve that the check point protects from commands."""
+    lim = Limits()
+    lat, lon = offset(ue, un)
+    uav = UavState(lat, lon, alt, 50.0, remaining, True, True)
+    boat = BoatState(LAT0, LON0, speed * math.sin(heading), speed * math.cos(heading))
+    if safety.must_return(uav, "GUIDED", boat, lim, lead) is not None:
+        return
+    assert safety.check("goto", Target(lat=lat, lon=lon, alt_m=alt), uav, boat, lim).allowed
+    flown = simulate((ue, un), alt, (ue, un), alt, 0.0, 0.0, 0.0, (boat.vel_east_mps, boat.vel_north_mps), lim)
+    assert flown + lim.reserve_s + lead <= remaining + 1.0

@@ -22,7 +22,7 @@ import { DEFAULT_LIMITS } from "./types";
 export function initialState(): ConsoleState {
   return {
     lastSeq: -1, serverTime: null, receivedAtMs: null, serverSeq: -1, encounter: null, boatTrack: [], boat: null,
-    acoustic: [], beliefs: null, diveClocks: [], area: null, uav: null, uavReceivedAtMs: null, uavTrack: [],
+    acoustic: [], beliefs: null, diveClocks: [], area: null, autoReturn: true, uav: null, uavReceivedAtMs: null, uavTrack: [],
     commands: [], modes: null,
     autonomySuspended: null, proposals: [], resolved: [], advice: null, health: null, snapshots: 0,
     eventsApplied: 0, gaps: 0, needsResync: false, clockRate: 1, rateAnchor: null,
@@ -67,6 +67,7 @@ function applySnapshot(state: ConsoleState, msg: SnapshotMessage, nowMs: number,
     beliefs: parseBeliefs(s.beliefs),
     diveClocks: parseDiveClocks(s.dive_clocks) ?? [],
     area: parseArea(s.safety),
+    autoReturn: !(isObj(s.safety) && s.safety.auto_return === false),
     uav,
     uavReceivedAtMs: uav === null ? null : nowMs,
     // The server keeps no UAV track: the one drawn since connecting survives a resync of the same encounter.

@@ -172,6 +172,8 @@ export interface ConsoleState {
   diveClocks: DiveClock[];
   /** the check point's operating area (snapshot `safety`), null when none is configured */
   area: OperatingArea | null;
+  /** the server's reserve guard sends the UAV home at the point of no return (snapshot `safety.auto_return`) */
+  autoReturn: boolean;
   /** merged `uav_telemetry` payloads (flat: lat, lon, alt_m, battery_pct, mode, armed, landed, link, ...) */
   uav: Record<string, unknown> | null;
   /** client monotonic ms of the last uav_telemetry (or the snapshot carrying one): telemetry silence */

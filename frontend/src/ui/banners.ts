@@ -1,7 +1,7 @@
 /**
  * Banners across the top of the map, most urgent first: UAV link lost (from the first `link: "lost"` telemetry,
  * or no telemetry for 3 s), the UAV down off the deck, time to turn for home (flight left near what the way back
- * needs with the reserve), a refused / denied / timed-out command with its reason, autonomy suspended after a mode
+ * needs with the reserve; the server's reserve guard sends it home at the reserve itself), a refused / denied / timed-out command with its reason, autonomy suspended after a mode
  * change Rendezvous did not command (a pilot, or the autopilot's own failsafe; Resume for an operator), anything
  * autonomous, and the go-to pick hint.
  */
@@ -87,7 +87,8 @@ export class Banners {
     if (warn) {
       setAttrs(this.bingo, { "data-left-s": String(Math.round(warn.leftS)), "data-need-s": String(Math.round(warn.needS)) });
       setText(this.bingoText, `RETURN NOW: ${formatFlightTime(warn.leftS)} of flight left; the way back `
-        + `(${formatDistance(warn.distanceM)}) needs about ${formatFlightTime(warn.needS)} with the reserve`);
+        + `(${formatDistance(warn.distanceM)}) needs about ${formatFlightTime(warn.needS)} with the reserve`
+        + (state.autoReturn ? ". If no one does, Rendezvous sends it home at the reserve" : ""));
     }
 
     const r = latestRefusal(state.commands);

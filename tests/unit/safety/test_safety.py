@@ -144,3 +144,35 @@ def test_no_takeoff_for_a_uav_down_off_the_deck() -> None:
     lat, lon = north_of(BOAT.lat, BOAT.lon, 60.0)  # GPS error and a long deck: still on the boat
     assert safety.check("takeoff", Target(alt_m=20.0), replace(at_sea, lat=lat, lon=lon), BOAT, LIMITS).allowed
     assert safety.check("rtl", None, at_sea, BOAT, LIMITS).allowed
+
+
+def test_must_return_at_the_point_of_no_return_and_not_before() -> None:
+    lat, lon = north_of(BOAT.lat, BOAT.lon, 2000.0)
+    far = replace(uav(), lat=lat, lon=lon, alt_m=30.0)
+    home = safety.home_time_s(far, BOAT, LIMITS)
+    assert home == pytest.approx(2000.0 / 10.0 + 30.0 / 1.5, abs=0.5)  # cruise back, then down from 30 m
+    due = home + LIMITS.reserve_s + 10.0
+    assert safety.must_return(replace(far, remaining_flight_s=due + 1.0), "GUIDED", BOAT, LIMITS, 10.0) is None
+    said = safety.must_return(replace(far, remaining_flight_s=due - 1.0), "GUIDED", BOAT, LIMITS, 10.0)
+    assert said is not None
+    reason, home_s, left_s = said
+    assert home_s == pytest.approx(home) and left_s == pytest.approx(due - 1.0)
+    assert "the way home needs 220 s and the reserve is 120 s" in reason
+
+
+def test_must_return_says_nothing_when_there_is_nothing_to_do() -> None:
+    low = uav(remaining=100.0)
+    assert safety.must_return(low, "GUIDED", BOAT, LIMITS, 10.0) is not None
+    assert safety.must_return(replace(low, airborne=False), "GUIDED", BOAT, LIMITS, 10.0) is None
+    assert safety.must_return(replace(low, link_ok=False), "GUIDED", BOAT, LIMITS, 10.0) is None
+    for mode in ("RTL", "LAND", "rtl"):
+        assert safety.must_return(low, mode, BOAT, LIMITS, 10.0) is None
+    assert safety.must_return(replace(low, remaining_flight_s=None), "GUIDED", BOAT, LIMITS, 10.0) is None
+    assert safety.must_return(low, "GUIDED", None, LIMITS, 10.0) is None
+
+
+def test_must_return_when_the_boat_outruns_the_uav() -> None:
+    lat, lon = north_of(BOAT.lat, BOAT.lon, 500.0)
+    racing = BoatState(lat=BOAT.lat, lon=BOAT.lon, vel_east_mps=12.0)
+    said = safety.must_return(replace(uav(remaining=3000.0), lat=lat, lon=lon), "GUIDED", racing, LIMITS, 10.0)
+    assert said is not None and math.isinf(said[1]) and "outruns" in said[0]

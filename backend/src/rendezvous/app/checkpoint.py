@@ -111,6 +111,7 @@ class CheckPoint:
             "operator",
             "proposal",
             "autonomy",
+            "safety",
         ):
             # Only code can get here (the API validates both): refuse without a record of an impossible command.
             reason = f"unknown command kind {kind!r} or origin {origin!r}"
@@ -171,4 +172,6 @@ class CheckPoint:
             if self.runtime.view.autonomy_suspended:
                 return "autonomy suspended after a mode change Rendezvous did not command; an operator must resume it"
             return None
+        if origin == "safety":  # the reserve guard (app/reserve_guard.py): it may only send the UAV home
+            return None if kind == "rtl" else f"the reserve guard may only send rtl, not {kind}"
         return f"unknown command origin {origin!r}"

@@ -93,6 +93,12 @@ class SafetySettings(Section):
     deck_m: float = Field(
         100.0, gt=0.0, le=5000.0, description="m, a grounded UAV farther from the boat is off the deck: no takeoff"
     )
+    auto_return: bool = Field(
+        True, description="send the UAV home (RTL) at the point of no return, in any decision mode (reserve guard)"
+    )
+    auto_return_lead_s: float = Field(
+        10.0, ge=0.0, le=300.0, description="s, how early the reserve guard acts (telemetry gap, command, turn)"
+    )
     area_centre_lat: float | None = Field(None, ge=-90.0, le=90.0, description="operating area centre (unset: none)")
     area_centre_lon: float | None = Field(None, ge=-180.0, le=180.0, description="operating area centre")
     area_radius_m: float | None = Field(None, gt=0.0, le=50_000.0, description="m, operating area radius")

@@ -14,6 +14,7 @@ from rendezvous.app.auth import Tokens
 from rendezvous.app.checkpoint import CheckPoint
 from rendezvous.app.clock import Clock
 from rendezvous.app.consumers import build_consumers
+from rendezvous.app.reserve_guard import ReserveGuard
 from rendezvous.app.runtime import Runtime
 from rendezvous.app.server import create_app, describe_tokens
 from rendezvous.app.settings import load_settings
@@ -101,6 +102,9 @@ def serve(
     bridge = open_bridge(runtime)
     checkpoint = CheckPoint(runtime, bridge)
     follower = HomeFollower(runtime, bridge).start() if bridge is not None else None
+    guard = None
+    if bridge is not None and settings.safety.auto_return:
+        guard = ReserveGuard(runtime, checkpoint, settings.safety.auto_return_lead_s).start()
     app = create_app(runtime, tokens, checkpoint, on_started=on_started)
     url = f"http://{settings.server.host}:{settings.server.port}"
     print(describe_tokens(tokens, url), flush=True)
@@ -117,6 +121,8 @@ def serve(
     try:
         uvicorn.Server(config).run()
     finally:
+        if guard is not None:
+            guard.stop()
         if follower is not None:
             follower.stop()
         if bridge is not None:

@@ -155,7 +155,7 @@ class UavCommandRecord(Strict):
     t: Time
     command_id: str = Field(max_length=64)
     kind: Literal["takeoff", "goto", "orbit", "rtl", "land", "stop", "set_home"]
-    origin: Literal["operator", "proposal", "autonomy"]
+    origin: Literal["operator", "proposal", "autonomy", "safety"]
     stage: Literal["checked", "refused", "sent", "acked", "denied", "timeout", "failed"]
     reason: str | None = Field(default=None, max_length=500)
     params: dict[str, float | str | None] = Field(default_factory=dict)

@@ -12,6 +12,9 @@ quicker than an intercept course, so the estimate is conservative for either gui
 assumed to keep its current velocity. rtl, land and stop are always allowed: they only ever shorten
 a flight. A takeoff needs the UAV on the deck: grounded more than `deck_m` from the boat it came down
 at sea (a battery failsafe landing in place, say), and nothing may launch it from there.
+
+`must_return(uav, mode, boat, limits, lead_s)` is the same energy rule applied to doing nothing: the moment
+(`lead_s` early) at which the way home from where the UAV is, plus the reserve, takes all the flight left.
 """
 
 from __future__ import annotations
@@ -257,3 +260,35 @@ def check(kind: str, target: Target | None, uav: UavState, boat: BoatState | Non
             available,
         )
     return Verdict(True, "ok", needed, available)
+
+
+RETURNING_MODES = ("RTL", "LAND", "SMART_RTL", "QRTL", "QLAND")
+
+
+def home_time_s(uav: UavState, boat: BoatState, limits: Limits) -> float:
+    """Seconds to come home from where the UAV is: climb to the return altitude, chase the boat, descend onto it."""
+    return mission_time_s(Target(lat=uav.lat, lon=uav.lon, alt_m=uav.alt_m), uav, boat, limits)
+
+
+def must_return(
+    uav: UavState, mode: str | None, boat: BoatState | None, limits: Limits, lead_s: float
+) -> tuple[str, float, float] | None:
+    """(reason, seconds home, seconds left) when the UAV must head home now to land with the reserve, else None.
+
+    Now means: the flight left is at most the way home plus `reserve_s` plus `lead_s` (the time for the next
+    telemetry, the command and the turn). Nothing to say for a UAV on the ground, already in a returning or
+    landing mode, out of link, or with its position, battery or the boat unknown."""
+    if not uav.airborne or not uav.link_ok or (mode or "").upper() in RETURNING_MODES:
+        return None
+    left = _available(uav)
+    if left is None or boat is None or uav.lat is None or uav.lon is None:
+        return None
+    home = home_time_s(uav, boat, limits)
+    if left > home + limits.reserve_s + lead_s:
+        return None
+    reason = (
+        f"{left:.0f} s of flight left, the way home needs {home:.0f} s and the reserve is {limits.reserve_s:.0f} s"
+        if math.isfinite(home)
+        else f"{left:.0f} s of flight left and the boat outruns the UAV: the sooner home the better"
+    )
+    return reason, home, left

@@ -124,7 +124,7 @@ class MavlinkBridge:
         p = dict(params or {})
         if kind not in KINDS:
             raise InputError(f"unknown UAV command kind {kind!r}")
-        if origin not in ("operator", "proposal", "autonomy"):
+        if origin not in ("operator", "proposal", "autonomy", "safety"):
             raise InputError(f"unknown command origin {origin!r}")
         cid = command_id or uuid.uuid4().hex[:16]
         call = self._call(kind, p)
