@@ -271,6 +271,11 @@ def test_operator_takes_off_flies_stops_and_returns(
             page.mouse.click(xy["x"], xy["y"])
             sheet = page.get_by_test_id("candidate-sheet")
             sheet.wait_for(state="visible", timeout=5_000)
+            # the tapped one, not a mirror whose tap reach overlaps it (map/hit.ts)
+            assert (sheet.get_attribute("data-belief"), sheet.get_attribute("data-index")) == (
+                c["belief"],
+                str(c["index"]),
+            )
             page.screenshot(path=str(output_dir / "uav-05b-candidate-sheet.png"))
             page.get_by_test_id("fly-here").click()
             page.wait_for_selector("[data-testid=confirm-bar][data-action=goto]")

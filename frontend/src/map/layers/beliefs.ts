@@ -7,8 +7,11 @@ import L from "leaflet";
 import { ageFade } from "../../state/selectors";
 import type { Belief, BeliefSnapshot, Candidate } from "../../state/types";
 import { escapeHtml } from "../../ui/dom";
+import { nearestHit } from "../hit";
 import type { MapLayer, RenderContext, Renderers } from "../layer";
 import { ParticleCanvas } from "./particle_canvas";
+
+interface CandidateMarker { b: Belief; i: number; c: Candidate; marker: L.CircleMarker }
 
 export class BeliefsLayer implements MapLayer {
   readonly id = "beliefs";
@@ -18,6 +21,7 @@ export class BeliefsLayer implements MapLayer {
   private drawn: BeliefSnapshot | null = null;
   private key = "";
   private candidates = 0;
+  private markers: CandidateMarker[] = [];
 
   /** `onCandidate`: a candidate was tapped (the map's own click does not fire then). */
   constructor(private readonly renderers: Renderers, private readonly fadeWindowS = 300,
@@ -32,6 +36,7 @@ export class BeliefsLayer implements MapLayer {
     this.key = key;
     this.layer.clearLayers();
     this.candidates = 0;
+    this.markers = [];
     if (snap === null) return;
     for (const b of snap.beliefs) {
       const color = ctx.palette.status[b.status] ?? ctx.palette.status.unknown;
@@ -47,11 +52,26 @@ export class BeliefsLayer implements MapLayer {
           .addTo(this.layer);
         if (this.onCandidate) {
           const cb = this.onCandidate;
-          marker.on("click", (e: L.LeafletMouseEvent) => { L.DomEvent.stopPropagation(e); cb(b, i, c); });
+          marker.on("click", (e: L.LeafletMouseEvent) => {
+            L.DomEvent.stopPropagation(e);
+            const hit = this.nearest(ctx.map, e.containerPoint) ?? { b, i, c, marker };
+            cb(hit.b, hit.i, hit.c);
+          });
         }
+        this.markers.push({ b, i, c, marker });
         this.candidates++;
       }
     }
+  }
+
+  /** The candidate a tap at `at` means: the nearest centre among the markers it touches (see map/hit.ts). */
+  private nearest(map: L.Map, at: L.Point): CandidateMarker | null {
+    const tolerance = this.renderers.data.options.tolerance ?? 0;
+    const i = nearestHit(this.markers.map((m) => {
+      const p = map.latLngToContainerPoint(m.marker.getLatLng());
+      return { x: p.x, y: p.y, reach: m.marker.getRadius() + (m.marker.options.weight ?? 0) / 2 + tolerance };
+    }), at.x, at.y);
+    return i === null ? null : this.markers[i];
   }
 
   count(): number {
