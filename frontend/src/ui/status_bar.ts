@@ -14,7 +14,17 @@ const LINK_TEXT: Record<LinkState, string> = {
 function crosshair(): Node {
   const span = h("span", { class: "icon-label" });
   span.innerHTML = '<svg viewBox="0 0 24 24" width="22" height="22" aria-hidden="true" fill="none" stroke="currentColor"'
-    + ' stroke-width="2"><circle cx="12" cy="12" r="7"/><path d="M12 1v6M12 17v6M1 12h6M17 12h6"/></svg><span>Boat</span>';
+    + ' stroke-width="2"><circle cx="12" cy="12" r="7"/><path d="M12 1v6M12 17v6M1 12h6M17 12h6"/></svg>'
+    + '<span class="btn-label">Boat</span>';
+  return span;
+}
+
+/** The theme button: a half-filled disc, and its label (hidden on narrow screens, as the Boat button's). */
+function contrast(): Node {
+  const span = h("span", { class: "icon-label" });
+  span.innerHTML = '<svg viewBox="0 0 24 24" width="22" height="22" aria-hidden="true" stroke="currentColor"'
+    + ' stroke-width="2"><circle cx="12" cy="12" r="9" fill="none"/><path d="M12 3a9 9 0 0 1 0 18z" fill="currentColor"/>'
+    + '</svg><span class="btn-label">Contrast</span>';
   return span;
 }
 
@@ -50,7 +60,7 @@ export class StatusBar {
     this.right = h("div", { class: "bar-right" },
       btn("center-boat", crosshair(), actions.centre, "Centre the map on the boat"),
       btn("layers-button", "Layers", actions.layers, "Show or hide map layers"),
-      btn("theme-toggle", "Contrast", actions.theme, "Switch the high-contrast theme"),
+      btn("theme-toggle", contrast(), actions.theme, "Switch the high-contrast theme"),
       this.role,
       btn("logout", "Log out", actions.logout, "Log out"));
     this.el = h("header", { class: "status-bar", "data-testid": "status-bar" },
@@ -76,13 +86,18 @@ export class StatusBar {
     const any = stale.staleKinds.length > 0;
     setAttrs(this.stale, { "data-stale": String(any), "data-kinds": stale.staleKinds.join(" ") });
     if (state.boat === null && state.acoustic.length === 0) {
-      setText(this.stale, state.snapshots > 0 ? "No data yet" : "Waiting for server");
+      const text = state.snapshots > 0 ? "No data yet" : "Waiting for server";
+      setText(this.stale, text);
+      setAttrs(this.stale, { title: text });
       return;
     }
-    const parts: string[] = [];
-    if (stale.boatAgeS !== null) parts.push(`boat ${formatAge(stale.boatAgeS)}`);
-    if (stale.acousticAgeS !== null) parts.push(`bearings ${formatAge(stale.acousticAgeS)}`);
-    if (stale.beliefsAgeS !== null) parts.push(`beliefs ${formatAge(stale.beliefsAgeS)}`);
-    setText(this.stale, `${any ? "STALE · " : ""}${parts.join(" · ")}`);
+    // What is stale comes first, so a bar too narrow for the whole line still shows it; otherwise a fixed order.
+    const ages: [string, number | null, boolean][] = [["boat", stale.boatAgeS, stale.boat],
+      ["bearings", stale.acousticAgeS, stale.acoustic], ["beliefs", stale.beliefsAgeS, stale.beliefs]];
+    const parts = [...ages.filter((a) => a[2]), ...ages.filter((a) => !a[2])]
+      .flatMap(([what, age]) => (age === null ? [] : [`${what} ${formatAge(age)}`]));
+    const text = `${any ? "STALE · " : ""}${parts.join(" · ")}`;
+    setText(this.stale, text);
+    setAttrs(this.stale, { title: text });  // the whole line, should a narrow bar cut it
   }
 }
