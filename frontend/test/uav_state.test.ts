@@ -1,10 +1,10 @@
 import assert from "node:assert/strict";
 import { describe, it } from "node:test";
-import { commandSummaries, latestRefusal } from "../src/state/commands";
+import { activeTarget, commandSummaries, latestRefusal } from "../src/state/commands";
 import { proposalView, resolutionText, secondsLeft } from "../src/state/proposals";
 import { initialState, reduce } from "../src/state/reducer";
 import { serverNow } from "../src/state/selectors";
-import type { ConsoleState, EventMessage, ServerMessage, SnapshotMessage } from "../src/state/types";
+import type { CommandRecord, ConsoleState, EventMessage, ServerMessage, SnapshotMessage } from "../src/state/types";
 import {
   allowedActions, formatFlightTime, linkState, offDeckM, reachRadiusM, reserveS, returnWarning, uavView, vehicleKey,
 } from "../src/state/uav";
@@ -224,5 +224,29 @@ describe("server clock rate", () => {
     let s = run([snapshot(1, {}, T0)]);
     for (let i = 1; i <= 10; i++) s = reduce(s, { type: "heartbeat", seq: 1, server_time: T0 + i + (i % 2) * 0.03 }, 1000 + 1000 * i);
     assert.equal(s.clockRate, 1);
+  });
+});
+
+describe("activeTarget", () => {
+  const rec = (t: number, id: string, kind: string, stage: string, final: boolean, lat: number | null = null,
+    lon: number | null = null, radiusM: number | null = null): CommandRecord =>
+    ({ t, command_id: id, kind, origin: "operator", stage, reason: null, final, step: null, lat, lon, radiusM });
+  const goto = [rec(10, "c1", "goto", "checked", false, 15.3, -61.4), rec(11, "c1", "goto", "acked", true, 15.3, -61.4)];
+
+  it("is the point of the newest acknowledged go-to or orbit while the UAV flies on it", () => {
+    assert.deepEqual(activeTarget(goto, true, "GUIDED"), { kind: "goto", lat: 15.3, lon: -61.4, radiusM: null, origin: "operator" });
+    const orbit = [...goto, rec(20, "c2", "orbit", "checked", false, 15.31, -61.41, 40), rec(21, "c2", "orbit", "acked", true)];
+    assert.deepEqual(activeTarget(orbit, true, "CIRCLE"), { kind: "orbit", lat: 15.31, lon: -61.41, radiusM: 40, origin: "operator" });
+  });
+
+  it("is gone on the ground, after a STOP or RTL, after a refusal left the older one, and under a pilot", () => {
+    assert.equal(activeTarget(goto, false, "GUIDED"), null);
+    assert.equal(activeTarget([...goto, rec(30, "c3", "rtl", "acked", true)], true, "RTL"), null);
+    assert.equal(activeTarget([...goto, rec(30, "c3", "stop", "acked", true)], true, "BRAKE"), null);
+    assert.equal(activeTarget(goto, true, "LOITER"), null);
+    assert.equal(activeTarget(goto, true, "RTL"), null);
+    const refused = [...goto, rec(40, "c4", "goto", "refused", false, 15.5, -61.4)];
+    assert.deepEqual(activeTarget(refused, true, "GUIDED")?.lat, 15.3);
+    assert.equal(activeTarget([rec(5, "s", "set_home", "acked", true, 1, 2)], true, "GUIDED"), null);
   });
 });

@@ -140,6 +140,10 @@ export interface CommandRecord {
   /** params.final === "yes": the command's outcome (not an intermediate MAVLink step) */
   final: boolean;
   step: string | null;
+  /** where a goto / orbit sends the UAV (params lat, lon, radius_m), else null */
+  lat?: number | null;
+  lon?: number | null;
+  radiusM?: number | null;
 }
 
 /** A proposal that just left the pending list, shown briefly ("approved by operator", "expired"...). */

@@ -1,10 +1,13 @@
 /**
- * Where the UAV may be sent: each pending proposal's target (data-testid="proposal-target", data-id) and the
- * target of the action awaiting confirmation (data-testid="command-target"; an orbit also shows its circle),
- * with a line from the UAV (or the boat) to it.
+ * Where the UAV is flying and may be sent: the point of the go-to or orbit it is flying now (data-testid=
+ * "active-target", a solid line; see state/commands.ts activeTarget), each pending proposal's target
+ * (data-testid="proposal-target", data-id; a dashed line: not approved) and the target of the action awaiting
+ * confirmation (data-testid="command-target"; an orbit also shows its circle), each with a line from the UAV (or
+ * the boat) to it.
  */
 import L from "leaflet";
 import type { ConfirmSpec } from "../../control/confirm";
+import { activeTarget } from "../../state/commands";
 import { proposalView } from "../../state/proposals";
 import { uavView } from "../../state/uav";
 import { escapeHtml } from "../../ui/dom";
@@ -34,8 +37,9 @@ export class TargetsLayer implements MapLayer {
     const v = uavView(ctx.state.uav);
     const from: L.LatLngTuple | null = v !== null && v.lat !== null && v.lon !== null ? ctx.ll(v.lat, v.lon)
       : ctx.state.boat ? ctx.ll(ctx.state.boat.lat, ctx.state.boat.lon) : null;
+    const active = activeTarget(ctx.state.commands, v?.airborne ?? false, v?.mode ?? null);
     const key = JSON.stringify([props.map((q) => q?.id), p?.target ?? null, p?.title ?? "", from ? [from[0].toFixed(4), from[1].toFixed(4)] : null,
-      ctx.palette.version, ctx.refLon]);
+      active, ctx.palette.version, ctx.refLon]);
     if (key === this.key) return;
     this.key = key;
     this.layer.clearLayers();
@@ -52,6 +56,18 @@ export class TargetsLayer implements MapLayer {
       line(to, "4 6");
       L.marker(to, { interactive: false, keyboard: false, zIndexOffset: 1500,
         icon: crossIcon("proposal-target", q.id, `${q.kind} ${q.label}`.trim(), "is-proposal") }).addTo(this.layer);
+      this.n++;
+    }
+    if (active) {
+      const to = ctx.ll(active.lat, active.lon);
+      line(to, "");
+      if (active.radiusM) {
+        L.circle(to, { radius: active.radiusM, renderer: this.renderers.data, interactive: false, fill: false,
+          color: ctx.palette.target, weight: 2, opacity: 0.85 }).addTo(this.layer);
+      }
+      L.marker(to, { interactive: false, keyboard: false, zIndexOffset: 1550,
+        icon: crossIcon("active-target", active.kind, active.kind === "orbit" ? "orbiting" : "flying to", "is-active") })
+        .addTo(this.layer);
       this.n++;
     }
     if (p?.target) {
