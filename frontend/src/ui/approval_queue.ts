@@ -90,7 +90,14 @@ export class ApprovalQueue {
       if (this.cards.has(v.id)) continue;
       const c = this.card(v, isManual(v));
       this.cards.set(v.id, c);
-      this.list.append(c.el);
+      if (v.kind === "return") {
+        // The one that cannot wait: first in the queue, and scrolled into view in the dock (a walkthrough found a
+        // pending return scrolled 195 px above the dock's top while the UAV flew on to its battery failsafe).
+        this.list.prepend(c.el);
+        if (!c.manual) c.el.scrollIntoView({ block: "nearest" });
+      } else {
+        this.list.append(c.el);
+      }
     }
     setText(this.count, String(views.length));
     setAttrs(this.count, { "data-count": String(views.length) });
