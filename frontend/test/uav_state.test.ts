@@ -162,6 +162,17 @@ describe("commands, modes and autonomy", () => {
     assert.equal(c.modes?.return, "manual");
     assert.equal(c.modes?.takeoff, "autonomous");
   });
+
+  it("the reserve guard's return is kept for the flight, and from a snapshot, until the UAV is on the ground", () => {
+    const act = ev(3, "operator_action", T0 + 3, { type: "operator_action", t: T0 + 3, role: "system",
+      action: "safety_return", detail: { reason: "357 s of flight left", home_s: 227, left_s: 357 } });
+    const flying = run([telemetry(2, T0 + 2, { landed: "in_air", alt_m: 30 }), act,
+      telemetry(4, T0 + 4, { landed: "in_air", alt_m: 30, mode: "BRAKE" })]);
+    assert.equal(flying.safetyReturn?.reason, "357 s of flight left");
+    assert.equal(run([telemetry(5, T0 + 5, { landed: "on_ground" })], flying).safetyReturn, null);
+    assert.equal(run([snapshot(1, { safety_return: { t: T0, reason: "x" } })]).safetyReturn?.reason, "x");
+    assert.equal(run([snapshot(1)]).safetyReturn, null);
+  });
 });
 
 describe("proposals", () => {

@@ -112,3 +112,15 @@ def test_live_view_lists_flight_commands_not_the_home_following_the_boat() -> No
     for i in range(100):  # a few a minute while the boat moves: they pushed the takeoff out of the last 50
         view.apply(StoredEvent(2 + i, "uav_command", 2.0 + i, {"command_id": f"h{i}", "kind": "set_home"}, "e"))
     assert [c["command_id"] for c in view.snapshot_state({})["commands"]] == ["c1"]
+
+
+def test_live_view_keeps_the_reserve_guards_return_until_the_uav_is_down() -> None:
+    view = LiveView()
+    air = {"lat": 15.0, "lon": -61.0, "alt_m": 30.0, "landed": "in_air"}
+    view.apply(StoredEvent(1, "uav_telemetry", 1.0, air, "e"))
+    said = {"role": "system", "action": "safety_return", "detail": {"reason": "357 s left", "left_s": 357.0}}
+    view.apply(StoredEvent(2, "operator_action", 2.0, said, "e"))
+    view.apply(StoredEvent(3, "uav_telemetry", 3.0, {**air, "mode": "BRAKE"}, "e"))
+    assert view.snapshot_state({})["safety_return"] == {"t": 2.0, "reason": "357 s left", "left_s": 357.0}
+    view.apply(StoredEvent(4, "uav_telemetry", 4.0, {**air, "alt_m": 0.0, "landed": "on_ground"}, "e"))
+    assert view.snapshot_state({})["safety_return"] is None

@@ -55,7 +55,8 @@ export function applyTelemetry(state: ConsoleState, t: number, p: Obj, nowMs: nu
       track = pruneUavTrack([...track, [tt, v.lon, v.lat]], limits);
     }
   }
-  return { ...state, uav, uavTrack: track, uavReceivedAtMs: nowMs };
+  const safetyReturn = p.landed === "on_ground" ? null : state.safetyReturn;  // the server's view clears it so
+  return { ...state, uav, uavTrack: track, uavReceivedAtMs: nowMs, safetyReturn };
 }
 
 /** Flight commands only: the home following the boat (`set_home`, a few a minute) would crowd them out of the
@@ -77,7 +78,7 @@ export function parseCommands(v: unknown, limits: Limits): CommandRecord[] {
   return all.length > limits.maxCommands ? all.slice(-limits.maxCommands) : all;
 }
 
-/** set_mode, autonomy_suspended, autonomy_resumed (the same folding as the server's live view). */
+/** set_mode, autonomy_suspended, autonomy_resumed, safety_return (the same folding as the server's live view). */
 export function applyOperatorAction(state: ConsoleState, t: number, p: Obj): ConsoleState {
   const detail = isObj(p.detail) ? p.detail : {};
   switch (p.action) {
@@ -90,6 +91,8 @@ export function applyOperatorAction(state: ConsoleState, t: number, p: Obj): Con
       return { ...state, autonomySuspended: { t, ...detail } };
     case "autonomy_resumed":
       return state.autonomySuspended === null ? state : { ...state, autonomySuspended: null };
+    case "safety_return":
+      return { ...state, safetyReturn: { t, ...detail } };
     default:
       return state;
   }

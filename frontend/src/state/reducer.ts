@@ -22,7 +22,7 @@ import { DEFAULT_LIMITS } from "./types";
 export function initialState(): ConsoleState {
   return {
     lastSeq: -1, serverTime: null, receivedAtMs: null, serverSeq: -1, encounter: null, boatTrack: [], boat: null,
-    acoustic: [], beliefs: null, diveClocks: [], area: null, autoReturn: true, uav: null, uavReceivedAtMs: null, uavTrack: [],
+    acoustic: [], beliefs: null, diveClocks: [], area: null, autoReturn: true, safetyReturn: null, uav: null, uavReceivedAtMs: null, uavTrack: [],
     commands: [], modes: null,
     autonomySuspended: null, proposals: [], resolved: [], advice: null, health: null, snapshots: 0,
     eventsApplied: 0, gaps: 0, needsResync: false, clockRate: 1, rateAnchor: null,
@@ -75,6 +75,7 @@ function applySnapshot(state: ConsoleState, msg: SnapshotMessage, nowMs: number,
     commands: parseCommands(s.commands, limits),
     modes: parseModes(s.modes),
     autonomySuspended: isObj(s.autonomy_suspended) ? s.autonomy_suspended : null,
+    safetyReturn: isObj(s.safety_return) ? s.safety_return : null,
     proposals: snapshotProposals(s.proposals, num(msg.server_time) ?? -Infinity),
     resolved: sameEncounter ? state.resolved : [],
     advice: isObj(s.advice) ? s.advice : null,

@@ -190,6 +190,9 @@ export interface ConsoleState {
   modes: Record<DecisionKind, DecisionMode> | null;
   /** set after a mode change Rendezvous did not command (operator_action autonomy_suspended) until resumed */
   autonomySuspended: Record<string, unknown> | null;
+  /** the server's reserve guard sent the UAV home in this flight (operator_action safety_return: t, reason,
+   * home_s, left_s) until the UAV is on the ground; the guard acts once a flight */
+  safetyReturn: Record<string, unknown> | null;
   /** pending proposals (expired ones are moved to `resolved` as the server clock passes expires_t) */
   proposals: Record<string, unknown>[];
   /** proposals resolved recently, newest last */

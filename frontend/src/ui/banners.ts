@@ -1,7 +1,8 @@
 /**
  * Banners across the top of the map, most urgent first: UAV link lost (from the first `link: "lost"` telemetry,
  * or no telemetry for 3 s), the UAV down off the deck, time to turn for home (flight left near what the way back
- * needs with the reserve; the server's reserve guard sends it home at the reserve itself), a refused / denied / timed-out command with its reason, autonomy suspended after a mode
+ * needs with the reserve; the server's reserve guard sends it home at the reserve itself), the guard's return once it
+ * acted (until the UAV is down), a refused / denied / timed-out command with its reason, autonomy suspended after a mode
  * change Rendezvous did not command (a pilot, or the autopilot's own failsafe; Resume for an operator), anything
  * autonomous, and the go-to pick hint.
  */
@@ -26,6 +27,8 @@ export class Banners {
   private readonly offDeckText: HTMLElement;
   private readonly bingo: HTMLElement;
   private readonly bingoText: HTMLElement;
+  private readonly safety: HTMLElement;
+  private readonly safetyText: HTMLElement;
   private readonly refusal: HTMLElement;
   private readonly refusalText: HTMLElement;
   private readonly suspended: HTMLElement;
@@ -41,6 +44,7 @@ export class Banners {
     [this.link, this.linkText] = banner("uav-link-alarm", "is-alarm", "alert");
     [this.offDeck, this.offDeckText] = banner("uav-off-deck", "is-alarm", "alert");
     [this.bingo, this.bingoText] = banner("uav-return-warning", "is-alarm", "alert");
+    [this.safety, this.safetyText] = banner("uav-safety-return", "is-warn", "alert");
     [this.refusal, this.refusalText] = banner("uav-refusal", "is-alarm", "alert");
     [this.suspended, this.suspendedText] = banner("autonomy-suspended-banner", "is-warn");
     [this.auto, this.autoText] = banner("autonomy-banner", "is-auto");
@@ -58,7 +62,7 @@ export class Banners {
     cancel.addEventListener("click", () => control.cancel(null));
     this.pick.append(cancel);
     this.el = h("div", { class: "banners", "data-testid": "banners" }, this.link, this.offDeck, this.bingo,
-      this.refusal, this.suspended, this.auto, this.pick);
+      this.safety, this.refusal, this.suspended, this.auto, this.pick);
   }
 
   update(state: ConsoleState, nowMs: number): void {
@@ -88,7 +92,16 @@ export class Banners {
       setAttrs(this.bingo, { "data-left-s": String(Math.round(warn.leftS)), "data-need-s": String(Math.round(warn.needS)) });
       setText(this.bingoText, `RETURN NOW: ${formatFlightTime(warn.leftS)} of flight left; the way back `
         + `(${formatDistance(warn.distanceM)}) needs about ${formatFlightTime(warn.needS)} with the reserve`
-        + (state.autoReturn ? ". If no one does, Rendezvous sends it home at the reserve" : ""));
+        + (state.autoReturn && state.safetyReturn === null ? ". If no one does, Rendezvous sends it home at the reserve"
+          : ""));
+    }
+
+    const sent = state.safetyReturn;
+    this.safety.hidden = sent === null;
+    if (sent) {
+      const reason = typeof sent.reason === "string" ? ` (${sent.reason})` : "";
+      setText(this.safetyText, `SAFETY RETURN: Rendezvous sent the UAV home at the battery reserve${reason}. `
+        + "STOP holds it where it is; Rendezvous will not send it home again in this flight.");
     }
 
     const r = latestRefusal(state.commands);

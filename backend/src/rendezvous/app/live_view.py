@@ -42,6 +42,7 @@ class LiveView:
         self.uav_track: deque[list[float]] = deque()
         self.safety: dict[str, Any] = {}  # the check point's limits (set by the runtime from settings)
         self.autonomy_suspended: dict[str, Any] | None = None
+        self.safety_return: dict[str, Any] | None = None  # the reserve guard's RTL of this flight (until landed)
         self.dive_params: DiveParams = DEFAULT_DIVE
         self.last_seen_t: float | None = None  # the crew's latest "last seen diving" sighting
         self._dive: tuple[Any, list[dict[str, Any]]] = (None, [])
@@ -91,6 +92,8 @@ class LiveView:
     def _on_uav_telemetry(self, ev: StoredEvent) -> None:
         p = ev.payload
         self.uav = {**(self.uav or {}), **{k: v for k, v in p.items() if v is not None}}
+        if p.get("landed") == "on_ground":
+            self.safety_return = None
         if p.get("lat") is not None and p.get("lon") is not None and p.get("landed") not in ("on_ground", None):
             if not self.uav_track or ev.t - self.uav_track[-1][0] >= 1.0:
                 self.uav_track.append([ev.t, p["lon"], p["lat"], p.get("alt_m") or 0.0])
@@ -119,6 +122,8 @@ class LiveView:
             self.autonomy_suspended = {"t": ev.t, **detail}
         elif p.get("action") == "autonomy_resumed":
             self.autonomy_suspended = None
+        elif p.get("action") == "safety_return":
+            self.safety_return = {"t": ev.t, **detail}
 
     def _expire(self, t: float) -> None:
         """Pending proposals whose expiry has passed (in event time) are expired: they can no longer be approved."""
@@ -148,6 +153,7 @@ class LiveView:
             "advice": self.advice,
             "modes": dict(self.modes),
             "autonomy_suspended": self.autonomy_suspended,
+            "safety_return": self.safety_return,
             "statuses": list(self.statuses),
             "commands": list(self.commands),
             "health": health,
