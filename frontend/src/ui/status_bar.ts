@@ -91,9 +91,10 @@ export class StatusBar {
       setAttrs(this.stale, { title: text });
       return;
     }
-    // What is stale comes first, so a bar too narrow for the whole line still shows it; otherwise a fixed order.
-    const ages: [string, number | null, boolean][] = [["boat", stale.boatAgeS, stale.boat],
-      ["bearings", stale.acousticAgeS, stale.acoustic], ["beliefs", stale.beliefsAgeS, stale.beliefs]];
+    // What is stale comes first, so a bar too narrow for the whole line still shows it; otherwise beliefs, bearings,
+    // boat (the boat's fixes come every second or two: its age says least).
+    const ages: [string, number | null, boolean][] = [["beliefs", stale.beliefsAgeS, stale.beliefs],
+      ["bearings", stale.acousticAgeS, stale.acoustic], ["boat", stale.boatAgeS, stale.boat]];
     const parts = [...ages.filter((a) => a[2]), ...ages.filter((a) => !a[2])]
       .flatMap(([what, age]) => (age === null ? [] : [`${what} ${formatAge(age)}`]));
     const text = `${any ? "STALE · " : ""}${parts.join(" · ")}`;
