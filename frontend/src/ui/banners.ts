@@ -14,6 +14,12 @@ import { DECISION_KINDS } from "../state/types";
 import { formatFlightTime, linkState, offDeckM, returnWarning } from "../state/uav";
 import { h, setAttrs, setText } from "./dom";
 
+/** A banner's text, and the same as its title: over the replay's map a banner is one line, cut with an ellipsis. */
+function say(text: HTMLElement, value: string): void {
+  setText(text, value);
+  if (text.parentElement) setAttrs(text.parentElement, { title: value });
+}
+
 function banner(testid: string, cls: string, role = "status"): [HTMLElement, HTMLElement] {
   const text = h("span", { class: "banner-text" });
   return [h("div", { class: `banner ${cls}`, "data-testid": testid, role, hidden: true }, text), text];
@@ -74,7 +80,7 @@ export class Banners {
     setAttrs(this.link, { "data-state": link });
     if (bad) {
       const secs = Math.round((nowMs - (this.lostSinceMs ?? nowMs)) / 1000);
-      setText(this.linkText, link === "lost"
+      say(this.linkText, link === "lost"
         ? `UAV LINK LOST (${secs} s) — the autopilot's failsafe flies it; commands are refused until it is back`
         : `NO UAV TELEMETRY for ${Math.round((nowMs - (state.uavReceivedAtMs ?? nowMs)) / 1000)} s — check the server link`);
     }
@@ -82,7 +88,7 @@ export class Banners {
     const off = offDeckM(state);
     this.offDeck.hidden = off === null;
     if (off !== null) {
-      setText(this.offDeckText, `UAV DOWN ${formatDistance(off)} FROM THE BOAT — it landed off the deck: recover it; `
+      say(this.offDeckText, `UAV DOWN ${formatDistance(off)} FROM THE BOAT — it landed off the deck: recover it; `
         + "no takeoff from there");
     }
 
@@ -90,7 +96,7 @@ export class Banners {
     this.bingo.hidden = warn === null;
     if (warn) {
       setAttrs(this.bingo, { "data-left-s": String(Math.round(warn.leftS)), "data-need-s": String(Math.round(warn.needS)) });
-      setText(this.bingoText, `RETURN NOW: ${formatFlightTime(warn.leftS)} of flight left; the way back `
+      say(this.bingoText, `RETURN NOW: ${formatFlightTime(warn.leftS)} of flight left; the way back `
         + `(${formatDistance(warn.distanceM)}) needs about ${formatFlightTime(warn.needS)} with the reserve`
         + (state.autoReturn && state.safetyReturn === null ? ". If no one does, Rendezvous sends it home at the reserve"
           : ""));
@@ -100,7 +106,7 @@ export class Banners {
     this.safety.hidden = sent === null;
     if (sent) {
       const reason = typeof sent.reason === "string" ? ` (${sent.reason})` : "";
-      setText(this.safetyText, `SAFETY RETURN: Rendezvous sent the UAV home at the battery reserve${reason}. `
+      say(this.safetyText, `SAFETY RETURN: Rendezvous sent the UAV home at the battery reserve${reason}. `
         + "STOP holds it where it is; Rendezvous will not send it home again in this flight.");
     }
 
@@ -109,7 +115,7 @@ export class Banners {
     this.refusal.hidden = !showRefusal;
     if (showRefusal && r) {
       setAttrs(this.refusal, { "data-command-id": r.command_id, "data-stage": r.stage, "data-kind": r.kind });
-      setText(this.refusalText, `${r.kind.toUpperCase()} ${r.stage.toUpperCase()}: ${r.reason ?? "no reason given"}`);
+      say(this.refusalText, `${r.kind.toUpperCase()} ${r.stage.toUpperCase()}: ${r.reason ?? "no reason given"}`);
     }
 
     const sus = state.autonomySuspended;
@@ -118,7 +124,7 @@ export class Banners {
       const from = typeof sus.from === "string" ? sus.from : "?";
       const to = typeof sus.to === "string" ? sus.to : "?";
       const said = typeof sus.statustext === "string" && sus.statustext ? ` (the autopilot’s last message before it: “${sus.statustext}”)` : "";
-      setText(this.suspendedText, `AUTONOMY SUSPENDED: the mode changed ${from} → ${to}, not by Rendezvous: a pilot or `
+      say(this.suspendedText, `AUTONOMY SUSPENDED: the mode changed ${from} → ${to}, not by Rendezvous: a pilot or `
         + `the autopilot's own failsafe${said}. Nothing flies on its own until resumed.`);
     }
 
@@ -126,12 +132,12 @@ export class Banners {
     this.auto.hidden = autonomous.length === 0;
     setAttrs(this.auto, { "data-kinds": autonomous.join(" ") });
     if (autonomous.length) {
-      setText(this.autoText, `AUTONOMOUS: ${autonomous.join(", ")} — the planner acts without approval${sus ? " (suspended)" : ""}`);
+      say(this.autoText, `AUTONOMOUS: ${autonomous.join(", ")} — the planner acts without approval${sus ? " (suspended)" : ""}`);
     }
 
     const picking = this.control.pick;
     this.pick.hidden = picking === null;
     setAttrs(this.pick, { "data-kind": picking ?? "" });
-    if (picking) setText(this.pickText, `Tap the map or a whale candidate: where to ${picking === "goto" ? "go" : "orbit"}`);
+    if (picking) say(this.pickText, `Tap the map or a whale candidate: where to ${picking === "goto" ? "go" : "orbit"}`);
   }
 }
