@@ -73,3 +73,29 @@ def test_the_guard_may_only_send_the_uav_home(runtime: Any) -> None:  # noqa: F8
     out = cp.submit("safety", "goto", {"lat": 15.301, "lon": -61.40}, "system")
     assert not out.accepted and "only send rtl" in (out.reason or "")
     assert cp.submit("safety", "rtl", {}, "system").accepted
+
+
+class _NoAck(FakeVehicle):
+    """A vehicle whose RTL gets no ACK the first `misses` times."""
+
+    def __init__(self, misses: int, **kw: Any) -> None:
+        super().__init__(**kw)
+        self.misses = misses
+
+    def execute(
+        self, kind: str, params: dict[str, Any], *, origin: str = "operator", command_id: str | None = None
+    ) -> Any:
+        if kind == "rtl" and self.misses > 0:
+            self.misses -= 1
+            self.sent.append((kind, params, origin))
+            return type("R", (), {"ok": False, "stage": "timeout", "reason": "no COMMAND_ACK"})()
+        return super().execute(kind, params, origin=origin, command_id=command_id)
+
+
+def test_an_rtl_that_did_not_go_through_is_tried_again_and_announced_once(runtime: Any) -> None:  # noqa: F811
+    v = _NoAck(2, remaining_s=100.0)
+    v.st = {**v.st, "mode": "GUIDED"}
+    g = ReserveGuard(runtime, CheckPoint(runtime, v), LEAD_S)
+    assert [g.step()["accepted"] for _ in range(3)] == [False, False, True]  # type: ignore[index]
+    assert g.step() is None and len(v.sent) == 3
+    assert [a["action"] for a in _logged(runtime, "operator_action")] == ["safety_return"]

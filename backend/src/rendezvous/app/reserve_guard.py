@@ -9,7 +9,8 @@ whatever the decision modes are: manual, approve or autonomous.
 
 It stays out of the way of a person flying: not while autonomy is suspended after a mode change Rendezvous did
 not command (a pilot took over, who is in command), and not a second time in the same flight (an operator who
-stops the return after it keeps the UAV; the console still shows the RETURN NOW banner).
+stops the return after it keeps the UAV; the console shows a SAFETY RETURN banner saying so). An RTL that did not
+go through (no ACK after the bridge's retries) is tried again every second; the reason is logged once.
 """
 
 from __future__ import annotations
@@ -31,7 +32,8 @@ class ReserveGuard:
 
     def __init__(self, runtime: Any, checkpoint: Any, lead_s: float) -> None:
         self.runtime, self.checkpoint, self.lead_s = runtime, checkpoint, lead_s
-        self.fired = False  # for the current flight; cleared once the UAV is on the ground
+        self.fired = False  # an RTL went through in the current flight; cleared once the UAV is on the ground
+        self.announced = False  # the flight's safety_return is logged
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="reserve-guard", daemon=True)
 
@@ -59,7 +61,7 @@ class ReserveGuard:
         st = vehicle.state()
         uav = uav_state_for_safety(st)
         if not uav.airborne:
-            self.fired = False
+            self.fired = self.announced = False
             return None
         if self.fired or self.runtime.view.autonomy_suspended:
             return None
@@ -69,11 +71,13 @@ class ReserveGuard:
         if due is None:
             return None
         reason, home_s, left_s = due
-        self.fired = True
-        now = self.runtime.clock.now()
-        home = round(home_s, 1) if math.isfinite(home_s) else None  # None: the boat outruns the UAV
-        detail = {"reason": reason, "home_s": home, "left_s": round(left_s, 1)}
-        self.runtime.ingest_blocking(OperatorAction(t=now, role="system", action="safety_return", detail=detail))
-        log.warning("safety return: %s", reason)
+        if not self.announced:
+            self.announced = True
+            now = self.runtime.clock.now()
+            home = round(home_s, 1) if math.isfinite(home_s) else None  # None: the boat outruns the UAV
+            detail = {"reason": reason, "home_s": home, "left_s": round(left_s, 1)}
+            self.runtime.ingest_blocking(OperatorAction(t=now, role="system", action="safety_return", detail=detail))
+            log.warning("safety return: %s", reason)
         outcome = self.checkpoint.submit("safety", "rtl", {}, "system")
+        self.fired = outcome.accepted
         return dict(outcome.model_dump())
