@@ -47,6 +47,8 @@ class App {
         lon: c.lon, weight: c.weight, sdM: c.sd_m }),
       pending: () => control()?.pending ?? null,
       nowMs: () => performance.now(),
+      holdStill: () => { const c = control(); return c !== null && (c.pick !== null || c.pending !== null); },
+      onFollow: (on) => bar.setFollowing(on),
     });
     // Read-only hook for the browser tests: where a position is on the page, and the candidates drawn.
     (window as unknown as { rendezvousDebug: unknown }).rendezvousDebug = {

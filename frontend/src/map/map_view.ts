@@ -21,6 +21,7 @@ import { ReachLayer } from "./layers/reach";
 import { TargetsLayer } from "./layers/targets";
 import { UavLayer, UavTrackLayer } from "./layers/uav";
 import { nearLon, wrapLon } from "../geo/geodesy";
+import { leftInner } from "./follow";
 import { anchorRef } from "./lon_frame";
 import type { ConfirmSpec } from "../control/confirm";
 import type { Belief, Candidate } from "../state/types";
@@ -38,6 +39,10 @@ export interface MapViewOptions {
   pending?: () => ConfirmSpec | null;
   /** client monotonic ms (telemetry silence is judged on it) */
   nowMs?: () => number;
+  /** true while the map must not move on its own (the operator is picking a point or confirming an action) */
+  holdStill?: () => boolean;
+  /** following the boat turned on (the Boat button) or off (the operator dragged the map) */
+  onFollow?: (on: boolean) => void;
 }
 
 export class MapView {
@@ -89,7 +94,7 @@ export class MapView {
     ];
     // the plane's longitude may be any copy (east of 180 deg: 180.2); the crew's pick is the WGS84 one
     this.map.on("click", (e: L.LeafletMouseEvent) => o.onMapClick?.(e.latlng.lat, wrapLon(e.latlng.lng)));
-    this.map.on("dragstart", () => { this.userMoved = true; });
+    this.map.on("dragstart", () => { this.userMoved = true; this.o.onFollow?.(false); });
     this.map.on("moveend zoomend", () => this.redraw());
   }
 
@@ -129,7 +134,13 @@ export class MapView {
     if (!b) return false;
     this.map.setView(this.ll(b.lat, b.lon), Math.max(this.map.getZoom(), this.o.boatZoom));
     this.userMoved = false;
+    this.o.onFollow?.(true);
     return true;
+  }
+
+  /** Whether the view follows the boat: from the start, and after the Boat button, until the operator drags. */
+  following(): boolean {
+    return !this.userMoved;
   }
 
   render(state: ConsoleState, now: number | null): void {
@@ -138,6 +149,11 @@ export class MapView {
     if (state.boat && !this.centredOnBoat && !this.userMoved) {
       this.centredOnBoat = true;
       this.map.setView(this.ll(state.boat.lat, state.boat.lon), this.o.boatZoom, { animate: false });
+    } else if (state.boat && !this.userMoved && !(this.o.holdStill?.() ?? false)) {
+      const at = this.ll(state.boat.lat, state.boat.lon);
+      const p = this.map.latLngToContainerPoint(at);
+      const size = this.map.getSize();
+      if (leftInner(p.x, p.y, size.x, size.y)) this.map.panTo(at, { animate: false });  // moveend redraws
     }
     this.redraw();
   }

@@ -43,6 +43,7 @@ export class StatusBar {
   private readonly stale: HTMLElement;
   private readonly encounter: HTMLElement;
   private readonly role: HTMLElement;
+  private readonly boat: HTMLElement;
 
   constructor(actions: StatusBarActions) {
     this.linkText = h("span", { class: "link-text" }, LINK_TEXT.connecting);
@@ -57,8 +58,10 @@ export class StatusBar {
       b.addEventListener("click", fn);
       return b;
     };
+    this.boat = btn("center-boat", crosshair(), actions.centre, "Centre the map on the boat and follow it");
+    setAttrs(this.boat, { "aria-pressed": "true" });
     this.right = h("div", { class: "bar-right" },
-      btn("center-boat", crosshair(), actions.centre, "Centre the map on the boat"),
+      this.boat,
       btn("layers-button", "Layers", actions.layers, "Show or hide map layers"),
       btn("theme-toggle", contrast(), actions.theme, "Switch the high-contrast theme"),
       this.role,
@@ -67,6 +70,11 @@ export class StatusBar {
       h("div", { class: "bar-left" }, h("strong", { class: "brand" }, "Rendezvous"), this.encounter),
       h("div", { class: "bar-mid" }, this.link, this.stale),
       this.right);
+  }
+
+  /** The Boat button shows whether the map follows the boat (pressed) or the operator moved it away. */
+  setFollowing(on: boolean): void {
+    setAttrs(this.boat, { "aria-pressed": String(on), "data-following": String(on) });
   }
 
   setRole(role: string): void {
