@@ -127,6 +127,9 @@ def test_replay_scrubber_shows_what_the_live_view_showed(
     page.wait_for_function(
         "(t) => Number(document.querySelector('[data-testid=replay-time]').dataset.t) === t", arg=mark_t
     )
+    # ... and says on screen what it was (a tablet has no hover to show the mark's title)
+    info = page.get_by_test_id("timeline-info")
+    assert info.is_visible() and (mark.get_attribute("aria-label") or "?") in info.inner_text()
 
     # Play at 60x: time moves forward, pause stops it.
     page.get_by_test_id("replay-speed").select_option("60")

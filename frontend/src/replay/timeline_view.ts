@@ -1,7 +1,8 @@
 /**
  * The replay timeline: one row for decisions (proposals, resolutions, commands, operator actions, advice), one per
  * whale group (its span and status changes), the same again for a what-if run; a cursor at the replay time.
- * Tap a mark -> seek to it; tap the track -> seek there; hover a mark -> its group is ringed on the maps.
+ * Tap a mark (or the track within 22 px of one) -> seek to it and show what it was above the rows; tap the track
+ * elsewhere -> seek there; hover a mark -> its group is ringed on the maps.
  * `highlight(id)` marks a group's row and marks (hovering the group on a map).
  */
 import { h, setAttrs } from "../ui/dom";
@@ -28,6 +29,8 @@ export class TimelineView {
   readonly el: HTMLElement;
   private readonly body: HTMLElement;
   private readonly cursor: HTMLElement;
+  /** what the last tapped mark was (its label: a proposal's action and reason, a command and its outcome...) */
+  private readonly info: HTMLElement;
   private t0 = 0;
   private t1 = 1;
   private hl: string | null = null;
@@ -35,8 +38,18 @@ export class TimelineView {
   constructor(private readonly o: TimelineOptions) {
     this.cursor = h("div", { class: "tl-cursor", "data-testid": "timeline-cursor", "aria-hidden": "true" });
     this.body = h("div", { class: "tl-body" });
+    this.info = h("div", { class: "tl-info", "data-testid": "timeline-info", role: "status", hidden: true });
     this.el = h("div", { class: "replay-timeline", "data-testid": "replay-timeline", "data-highlight": "" },
-      this.body);
+      this.info, this.body);
+  }
+
+  /** Seek to a mark and say on screen what it was (on a tablet there is no hover to read its title). */
+  private pick(m: Mark): void {
+    const at = new Date(m.t * 1000).toISOString().slice(11, 19);
+    this.info.textContent = `${at} UTC · ${m.label || m.kind}`;
+    setAttrs(this.info, { "data-seq": String(m.seq) });
+    this.info.hidden = false;
+    this.o.onSeek(m.t);
   }
 
   set(t0: number, t1: number, sources: TimelineSource[]): void {
@@ -66,7 +79,7 @@ export class TimelineView {
         "data-t": String(m.t), "data-seq": String(m.seq), "data-kind": m.kind, "data-belief": m.belief ?? "",
         "data-source": src.source, "data-highlight": "false", title: m.label, "aria-label": m.label,
         style: `left:${pct(m.t, this.t0, this.t1)}` });
-      b.addEventListener("click", (e) => { e.stopPropagation(); this.o.onSeek(m.t); });
+      b.addEventListener("click", (e) => { e.stopPropagation(); this.pick(m); });
       b.addEventListener("mouseenter", () => this.o.onHoverBelief(m.belief));
       b.addEventListener("mouseleave", () => this.o.onHoverBelief(null));
       track.append(b);
@@ -76,7 +89,8 @@ export class TimelineView {
       const r = track.getBoundingClientRect();
       const x = e.clientX - r.left;
       const near = nearestMark(src.marks, row, x, this.t0, this.t1, r.width, SNAP_PX);
-      this.o.onSeek(near !== null ? near.t : tOf(x, this.t0, this.t1, r.width));
+      if (near !== null) this.pick(near);
+      else this.o.onSeek(tOf(x, this.t0, this.t1, r.width));
     });
     return h("div", { class: "tl-row", "data-row": row, "data-source": src.source, "data-highlight": "false" },
       label, track);
