@@ -165,7 +165,7 @@ def test_must_return_says_nothing_when_there_is_nothing_to_do() -> None:
     assert safety.must_return(low, "GUIDED", BOAT, LIMITS, 10.0) is not None
     assert safety.must_return(replace(low, airborne=False), "GUIDED", BOAT, LIMITS, 10.0) is None
     assert safety.must_return(replace(low, link_ok=False), "GUIDED", BOAT, LIMITS, 10.0) is None
-    for mode in ("RTL", "LAND", "rtl"):
+    for mode in ("RTL", "LAND", "rtl", "AUTO.RTL", "AUTO.LAND"):  # ArduPilot's and PX4's
         assert safety.must_return(low, mode, BOAT, LIMITS, 10.0) is None
     assert safety.must_return(replace(low, remaining_flight_s=None), "GUIDED", BOAT, LIMITS, 10.0) is None
     assert safety.must_return(low, "GUIDED", None, LIMITS, 10.0) is None

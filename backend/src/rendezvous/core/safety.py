@@ -262,7 +262,8 @@ def check(kind: str, target: Target | None, uav: UavState, boat: BoatState | Non
     return Verdict(True, "ok", needed, available)
 
 
-RETURNING_MODES = ("RTL", "LAND", "SMART_RTL", "QRTL", "QLAND")
+#: Flight modes that already bring the UAV down: ArduPilot's and PX4's (as the bridge names them).
+RETURNING_MODES = ("RTL", "LAND", "SMART_RTL", "QRTL", "QLAND", "AUTO.RTL", "AUTO.LAND", "AUTO.PRECLAND")
 
 
 def home_time_s(uav: UavState, boat: BoatState, limits: Limits) -> float:
