@@ -6,6 +6,7 @@ import itertools
 from typing import Any
 
 from rendezvous.app.pipeline import MemoryLog, Pipeline
+from rendezvous.app.pipeline_types import StoredEvent
 from rendezvous.app.planner_consumer import PlannerConsumer
 from rendezvous.contracts.proposals import Proposal
 from rendezvous.core import safety
@@ -142,3 +143,12 @@ def test_stale_beliefs_bring_no_flight_and_send_an_airborne_uav_home() -> None:
     stale = [p for p in out if p["created_t"] - 1000.0 > PARAMS.max_belief_age_s]
     assert stale and stale[0]["kind"] == "return" and "old" in stale[0]["reason"], out
     assert all(p["kind"] == "return" for p in stale)
+
+
+def test_a_returning_uav_is_seen_in_ardupilots_and_px4s_mode_names() -> None:
+    lon, lat = _ll(500.0, 0.0)
+    for mode, returning in (("RTL", True), ("AUTO.RTL", True), ("AUTO.LAND", True), ("GUIDED", False)):
+        pc = PlannerConsumer(PARAMS, seed=0)
+        tel = {"t": 10.0, "lat": lat, "lon": lon, "alt_m": 30.0, "landed": "in_air", "mode": mode}
+        pc.handle(StoredEvent(1, "uav_telemetry", 10.0, tel, "e"))
+        assert pc.vehicle_returning is returning, mode

@@ -125,7 +125,7 @@ class PlannerConsumer:
         landed = p.get("landed")
         airborne = landed in ("in_air", "taking_off", "landing") if landed not in (None, "unknown") else u.alt_m > 1.0
         self.vehicle_returning = airborne and (
-            str(p.get("mode") or "").upper() in ("RTL", "LAND") or landed == "landing"
+            str(p.get("mode") or "").upper() in safety.RETURNING_MODES or landed == "landing"
         )
         if u.airborne and not airborne:
             u.landed_t = t
