@@ -17,41 +17,27 @@ from __future__ import annotations
 
 import logging
 import math
-import threading
 from typing import Any
 
 from rendezvous.app.checkpoint import boat_state, uav_state_for_safety
+from rendezvous.app.poller import EventTimePoller
 from rendezvous.contracts.events import OperatorAction
 from rendezvous.core import safety
 
 log = logging.getLogger(__name__)
 
 
-class ReserveGuard:
-    """Polls the vehicle every second of event time; `step()` is one look (tests call it directly)."""
+class ReserveGuard(EventTimePoller):
+    """Looks at the vehicle every second of event time; `step()` is one look (tests call it directly)."""
+
+    every_s = 1.0
+    name = "reserve-guard"
 
     def __init__(self, runtime: Any, checkpoint: Any, lead_s: float) -> None:
-        self.runtime, self.checkpoint, self.lead_s = runtime, checkpoint, lead_s
+        super().__init__(runtime)
+        self.checkpoint, self.lead_s = checkpoint, lead_s
         self.fired = False  # an RTL went through in the current flight; cleared once the UAV is on the ground
         self.announced = False  # the flight's safety_return is logged
-        self._stop = threading.Event()
-        self._thread = threading.Thread(target=self._run, name="reserve-guard", daemon=True)
-
-    def start(self) -> ReserveGuard:
-        self._thread.start()
-        return self
-
-    def stop(self) -> None:
-        self._stop.set()
-        self._thread.join(timeout=5)
-
-    def _run(self) -> None:
-        period = 1.0 / max(float(getattr(self.runtime.clock, "speed", 1.0)), 1.0)
-        while not self._stop.wait(period):
-            try:
-                self.step()
-            except Exception:
-                log.exception("reserve guard step failed")
 
     def step(self) -> dict[str, Any] | None:
         """Send the UAV home if it must go now; the check point's outcome when it did, else None."""

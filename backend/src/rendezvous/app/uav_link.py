@@ -11,11 +11,11 @@ dispatcher's), and is not a flight command, so it does not pass the check point.
 from __future__ import annotations
 
 import math
-import threading
 from pathlib import Path
 from typing import Any
 
 from rendezvous.adapters.mavlink.bridge import MavlinkBridge
+from rendezvous.app.poller import EventTimePoller
 from rendezvous.contracts.events import OperatorAction
 from rendezvous.core.geo import lon_delta_deg
 
@@ -49,23 +49,19 @@ def _plain(info: dict[str, Any]) -> dict[str, Any]:
     return {k: v for k, v in info.items() if isinstance(v, (str, int, float)) or v is None}
 
 
-class HomeFollower:
-    """Keeps the vehicle's home on the boat (see module docstring)."""
+class HomeFollower(EventTimePoller):
+    """Keeps the vehicle's home on the boat (see module docstring). It looks every 2 s of event time: a replay at 20x
+    moves the boat 20 times farther per wall second, and a home updated every 2 wall seconds left the deck 100 m
+    behind it (the vehicle looked down at sea)."""
+
+    every_s = 2.0
+    name = "home-follower"
 
     def __init__(self, runtime: Any, bridge: MavlinkBridge, min_move_m: float = 10.0, max_age_s: float = 30.0) -> None:
-        self.runtime, self.bridge = runtime, bridge
+        super().__init__(runtime)
+        self.bridge = bridge
         self.min_move_m, self.max_age_s = min_move_m, max_age_s
         self._last: tuple[float, float, float] | None = None
-        self._stop = threading.Event()
-        self._thread = threading.Thread(target=self._run, name="home-follower", daemon=True)
-
-    def start(self) -> HomeFollower:
-        self._thread.start()
-        return self
-
-    def stop(self) -> None:
-        self._stop.set()
-        self._thread.join(timeout=5)
 
     def due(self, lat: float, lon: float, now: float) -> bool:
         if self._last is None:
@@ -74,23 +70,15 @@ class HomeFollower:
         moved = math.hypot((lat - la) * 111_320.0, lon_delta_deg(lon, lo) * 111_320.0 * math.cos(math.radians(lat)))
         return moved >= self.min_move_m or now - t >= self.max_age_s
 
-    def poll_s(self) -> float:
-        """Wall seconds between looks at the boat: 2 s of event time. A replay at 20x moves the boat 20 times farther
-        per wall second; a home updated every 2 wall seconds left the deck 100 m behind it (the vehicle looked down
-        at sea)."""
-        return 2.0 / max(float(getattr(self.runtime.clock, "speed", 1.0)), 1.0)
-
-    def _run(self) -> None:
-        period = self.poll_s()
-        while not self._stop.wait(period):
-            boat = self.runtime.view.boat
-            if not boat or self.bridge.state().get("link") != "ok":
-                continue
-            now = self.runtime.clock.now()
-            if self.due(boat["lat"], boat["lon"], now):
-                try:
-                    res = self.bridge.execute("set_home", {"lat": boat["lat"], "lon": boat["lon"]}, origin="autonomy")
-                except Exception:  # noqa: BLE001 - a bad fix or link trouble: try again next time
-                    continue
-                if getattr(res, "ok", False):
-                    self._last = (boat["lat"], boat["lon"], now)
+    def step(self) -> None:
+        boat = self.runtime.view.boat
+        if not boat or self.bridge.state().get("link") != "ok":
+            return
+        now = self.runtime.clock.now()
+        if self.due(boat["lat"], boat["lon"], now):
+            try:
+                res = self.bridge.execute("set_home", {"lat": boat["lat"], "lon": boat["lon"]}, origin="autonomy")
+            except Exception:  # noqa: BLE001 - a bad fix or link trouble: try again next time
+                return
+            if getattr(res, "ok", False):
+                self._last = (boat["lat"], boat["lon"], now)
