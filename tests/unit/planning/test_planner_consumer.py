@@ -152,3 +152,117 @@ def test_a_returning_uav_is_seen_in_ardupilots_and_px4s_mode_names() -> None:
         tel = {"t": 10.0, "lat": lat, "lon": lon, "alt_m": 30.0, "landed": "in_air", "mode": mode}
         pc.handle(StoredEvent(1, "uav_telemetry", 10.0, tel, "e"))
         assert pc.vehicle_returning is returning, mode
+
+
+def _command(
+    t: float, kind: str, at: tuple[float, float] | None, origin: str = "operator", **kw: Any
+) -> dict[str, Any]:
+    """A `uav_command` record as the MAVLink bridge logs a command's final ACK (at: ENU m, or None)."""
+    params: dict[str, Any] = {"final": "yes", **kw}
+    if at is not None:
+        params["lon"], params["lat"] = _ll(*at)
+    return {"t": t, "command_id": f"c{t:.0f}", "kind": kind, "origin": origin, "stage": "acked", "params": params}
+
+
+def _airborne(
+    commands: dict[float, dict[str, Any]],
+    uav_at: Any = lambda t: (300.0, 0.0),
+    mode: Any = lambda t: "GUIDED",
+    drift_mps: float = 0.0,
+    remaining: Any = lambda t: 550.0,
+) -> list[dict[str, Any]]:
+    """The UAV in the air (at uav_at(t), ENU m; the boat at the origin) while g1 is surfaced 630 m out (its
+    candidates drifting north at drift_mps); a command is fed right after the planner's decision of its tick.
+    Returns the proposals of 1000-1400 s."""
+    pipe = Pipeline(MemoryLog(), [PlannerConsumer(PARAMS, seed=0)])
+    lon, lat = _ll(0.0, 0.0)
+    props: list[dict[str, Any]] = []
+    for k in range(41):
+        t = 1000.0 + 10.0 * k
+        ulon, ulat = _ll(*uav_at(t))
+        evs = pipe.submit("boat_fix", t, {"t": t, "lat": lat, "lon": lon, "sog_mps": 0.0, "cog_deg": 90.0})
+        tel = {"t": t, "lat": ulat, "lon": ulon, "alt_m": 30.0, "landed": "in_air", "remaining_flight_s": remaining(t)}
+        evs += pipe.submit("uav_telemetry", t, {**tel, "mode": mode(t)})
+        snap = _snapshot(t, "surfaced", 990.0)
+        for c in snap["beliefs"][0]["candidates"]:
+            c["lat"] += drift_mps * (t - 1000.0) / 111_000.0
+        evs += pipe.submit("belief_snapshot", t, snap)
+        if t in commands:
+            evs += pipe.submit("uav_command", t, commands[t])
+        props += [e.payload for e in evs if e.type == "proposal"]
+    return props
+
+
+def _targets(props: list[dict[str, Any]]) -> list[tuple[float, str, Any, Any]]:
+    return [(p["created_t"], p["kind"], p["group_id"], p["candidate"]) for p in props]
+
+
+MIRROR = (-550.0, 250.0)  # g1's less likely candidate
+
+
+def test_after_an_operators_go_to_the_planner_waits_out_the_loiter_then_proposes_the_next_candidate() -> None:
+    """A walkthrough's operator flew the UAV by hand; the planner went on planning as if its own last proposal
+    were being flown. Now the operator's go-to is the current target: nothing else is proposed (so autonomy
+    cannot overrule it) until the UAV has loitered there, then the other candidate."""
+    assert _targets(_airborne({})) == [(1000.0, "target", "g1", 0)]
+    arrive = 1100.0
+
+    def at(t: float) -> tuple[float, float]:
+        return MIRROR if t >= arrive else (300.0, 0.0)
+
+    props = _airborne({1010.0: _command(1010.0, "goto", (MIRROR[0] + 20.0, MIRROR[1]), alt_m=30.0)}, uav_at=at)
+    later = [x for x in _targets(props) if x[0] > 1000.0]
+    assert later and later[0][1:] == ("target", "g1", 0), later
+    assert later[0][0] >= arrive + PARAMS.loiter_s
+    # only the final ACK of an operator's command counts: a send, a refusal or a proposal's own command do not
+    for cmd in (
+        {**_command(1010.0, "goto", MIRROR), "stage": "sent"},
+        {**_command(1010.0, "goto", MIRROR), "stage": "refused"},
+        _command(1010.0, "goto", MIRROR, origin="proposal"),
+        _command(1010.0, "goto", MIRROR, final="no"),
+    ):
+        assert _targets(_airborne({1010.0: cmd}, uav_at=at)) == [(1000.0, "target", "g1", 0)], cmd
+
+
+def test_an_operators_own_point_holds_target_proposals_until_loitered() -> None:
+    own = (-200.0, -900.0)  # near no candidate
+    arrive = 1100.0
+
+    def at(t: float) -> tuple[float, float]:
+        return own if t >= arrive else (300.0, 0.0)
+
+    later = [
+        x
+        for x in _targets(_airborne({1010.0: _command(1010.0, "orbit", own, radius_m=30.0)}, uav_at=at))
+        if x[0] > 1000.0
+    ]
+    assert later and later[0][1:] == ("target", "g1", 0), later
+    assert later[0][0] >= arrive + PARAMS.loiter_s
+    # the whale drifting 2 m/s brings no "follow" proposal while the operator's point is being flown
+    drifting = _airborne({1010.0: _command(1010.0, "orbit", own, radius_m=30.0)}, drift_mps=2.0)
+    assert _targets(drifting) == [(1000.0, "target", "g1", 0)]
+    # but the battery still calls the UAV home from the operator's point
+    low = [
+        x
+        for x in _targets(
+            _airborne({1010.0: _command(1010.0, "orbit", own)}, uav_at=at, remaining=lambda t: 1400.0 - t)
+        )
+        if x[0] > 1000.0
+    ]
+    assert low and low[0][1] == "return" and low[0][0] < arrive + PARAMS.loiter_s, low
+
+
+def test_an_operators_or_the_guards_return_ends_target_proposals() -> None:
+    # the whale drifts 2 m/s: without a return the planner follows it (its target moved over 100 m)
+    assert len([x for x in _targets(_airborne({}, drift_mps=2.0)) if x[1] == "target"]) >= 2
+    for origin in ("operator", "safety"):
+        props = _airborne({1010.0: _command(1010.0, "rtl", None, origin=origin)}, mode=lambda t: "RTL", drift_mps=2.0)
+        assert _targets(props) == [(1000.0, "target", "g1", 0)], origin
+    # the operator sends it out again: the planner's advice resumes after the loiter there
+    props = _airborne(
+        {1010.0: _command(1010.0, "rtl", None), 1200.0: _command(1200.0, "goto", (-200.0, -900.0))},
+        mode=lambda t: "RTL" if t < 1200.0 else "GUIDED",
+        uav_at=lambda t: (300.0, 0.0) if t < 1200.0 else (-200.0, -900.0),
+    )
+    later = [x for x in _targets(props) if x[0] > 1000.0]
+    assert later and all(x[0] >= 1200.0 + PARAMS.loiter_s for x in later), later

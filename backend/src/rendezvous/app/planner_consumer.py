@@ -36,6 +36,7 @@ SWEPT_KEEP_S = 1800.0
 NEAR_LOITER_M = 60.0
 TARGET_MOVED_M = 100.0
 SAME_TARGET_M = 150.0
+OWN_POINT = ""  # the group id of a current target that is an operator's point near no candidate
 
 
 @dataclass
@@ -47,6 +48,10 @@ class _Uav:
     airborne: bool = False
     remaining_s: float = 0.0
     landed_t: float | None = None
+
+
+def _finite(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
 
 class PlannerConsumer:
@@ -80,6 +85,7 @@ class PlannerConsumer:
         self.visited: list[tuple[str, float, float]] = []
         self.returning = False
         self.vehicle_returning = False
+        self.held = False  # the current target is an operator's, kept until loitered
         self.last: Proposal | None = None
         self.count = 0
 
@@ -95,6 +101,9 @@ class PlannerConsumer:
             self.snapshot, self.snapshot_seq = p, event.seq
         elif event.type == "last_seen_diving":
             self.last_seen_t = event.t
+        elif event.type == "uav_command":
+            self._on_command(event.t, p)
+            return []
         elif event.type != "clock":
             return []
         return self._maybe_decide(event.t)
@@ -130,6 +139,7 @@ class PlannerConsumer:
         if u.airborne and not airborne:
             u.landed_t = t
             self.returning, self.current, self.loitered_s, self.visited = False, None, 0.0, []
+            self.held = False
         u.airborne = airborne
         if p.get("remaining_flight_s") is not None:
             u.remaining_s = float(p["remaining_flight_s"])
@@ -143,6 +153,33 @@ class PlannerConsumer:
                 self.swept.popleft()
             self._track_loiter(dt)
 
+    def _on_command(self, t: float, p: dict[str, Any]) -> None:
+        """A flight command the planner did not propose (an operator's, or the reserve guard's RTL), once the
+        vehicle acked it: what the UAV now does is what the planner plans from.
+
+        An operator's go-to or orbit becomes the current target: the candidate near it (within `SAME_TARGET_M`), or
+        the operator's own point. No other target is proposed until the UAV has loitered there `loiter_s` (then the
+        next candidate, as after the planner's own), so autonomy does not overrule an operator's choice; a return
+        is still proposed when the battery calls for it. An RTL or LAND is a return under way: no target proposals
+        until the UAV is down or sent out again. A STOP changes nothing. Commands from proposals and autonomy were
+        assumed when proposed."""
+        params = p.get("params") or {}
+        if p.get("stage") != "acked" or params.get("final") != "yes" or p.get("origin") not in ("operator", "safety"):
+            return
+        kind = p.get("kind")
+        if kind in ("rtl", "land"):
+            self.returning, self.current, self.loitered_s, self.held = True, None, 0.0, False
+            return
+        if kind not in ("goto", "orbit") or not _finite(params.get("lat")) or not _finite(params.get("lon")):
+            return
+        e, n = self._enu(float(params["lat"]), float(params["lon"]))
+        groups = self._groups(t)
+        key = self._candidate_near(groups, e, n, SAME_TARGET_M)
+        if key is None or self._key_near(groups, self.current) != key:
+            self.loitered_s = 0.0
+        self.returning, self.held = False, True
+        self.current = (OWN_POINT if key is None else key[0], e, n)
+
     def _track_loiter(self, dt: float) -> None:
         if self.current is None:
             return
@@ -151,7 +188,7 @@ class PlannerConsumer:
             self.loitered_s += dt
         if self.loitered_s >= self.params.loiter_s:
             self.visited.append(self.current)
-            self.current, self.loitered_s = None, 0.0
+            self.current, self.loitered_s, self.held = None, 0.0, False
 
     # ------------------------------------------------------------------ decisions
 
@@ -180,13 +217,16 @@ class PlannerConsumer:
         if ref is None:
             return None
         gid, e0, n0 = ref
+        return self._candidate_near(tuple(g for g in groups if g.id == gid), e0, n0, SAME_TARGET_M * 2)
+
+    @staticmethod
+    def _candidate_near(groups: tuple[Group, ...], east: float, north: float, within_m: float) -> TargetKey | None:
+        """The (group, candidate) of `groups` nearest (east, north), if within `within_m` (ENU m)."""
         best: tuple[float, TargetKey] | None = None
         for g in groups:
-            if g.id != gid:
-                continue
             for i, c in enumerate(g.candidates):
-                d = math.hypot(c.east - e0, c.north - n0)
-                if d <= SAME_TARGET_M * 2 and (best is None or d < best[0]):
+                d = math.hypot(c.east - east, c.north - north)
+                if d <= within_m and (best is None or d < best[0]):
                     best = (d, (g.id, i))
         return best[1] if best else None
 
@@ -283,6 +323,8 @@ class PlannerConsumer:
                     return None
             return "takeoff"
         if d.action == "goto" and st.uav.airborne and d.east is not None and d.north is not None:
+            if self.held:
+                return None  # the operator's choice, until loitered
             if self.current is None or self._key_near(st.groups, self.current) != d.target:
                 return "target"
             moved = math.hypot(self.current[1] - d.east, self.current[2] - d.north)
@@ -409,4 +451,5 @@ class PlannerConsumer:
             "last_decision": None if d is None else {**asdict(d), "alternatives": [asdict(a) for a in d.alternatives]},
             "last_proposal": None if self.last is None else self.last.model_dump(mode="json"),
             "returning": self.returning,
+            "operator_target": self.held,
         }
