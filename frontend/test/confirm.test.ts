@@ -1,6 +1,6 @@
 import assert from "node:assert/strict";
 import { describe, it } from "node:test";
-import { arm, check, CONFIRM_TTL_MS, secondsToExpiry, type ConfirmSpec } from "../src/control/confirm";
+import { arm, CANCEL_TEXT, cancelText, check, CONFIRM_TTL_MS, secondsToExpiry, type ConfirmSpec } from "../src/control/confirm";
 import { UavControl } from "../src/control/uav_control";
 import { Store } from "../src/state/store";
 import type { SnapshotMessage } from "../src/state/types";
@@ -26,6 +26,16 @@ describe("confirm-to-act", () => {
     const approve = arm({ ...SPEC, action: "approve", proposalId: "p1" }, 0);
     assert.equal(check(approve, 10, SPEC.assumedKey as string, new Set(["p1"])), "armed");
     assert.equal(check(approve, 10, SPEC.assumedKey as string, new Set(["p2"])), "gone");
+  });
+
+  it("an approval whose proposal was superseded names the new one", () => {
+    const approve = arm({ ...SPEC, action: "approve", proposalId: "p1" }, 0);
+    const superseded = [{ id: "p1", kind: "target", action: "goto", status: "superseded", by: "p2", atMs: 5 }];
+    assert.equal(cancelText("gone", approve, superseded),
+      "p1 was superseded by p2: nothing was sent. Check the new one and approve again.");
+    assert.equal(cancelText("gone", approve, [{ ...superseded[0], status: "approved", by: "operator" }]),
+      CANCEL_TEXT.gone);
+    assert.equal(cancelText("expired", approve, superseded), CANCEL_TEXT.expired);
   });
 });
 

@@ -1,7 +1,7 @@
 import assert from "node:assert/strict";
 import { describe, it } from "node:test";
 import { activeTarget, commandSummaries, latestRefusal } from "../src/state/commands";
-import { proposalView, resolutionText, secondsLeft } from "../src/state/proposals";
+import { proposalView, resolutionText, revision, revisionText, secondsLeft } from "../src/state/proposals";
 import { initialState, reduce } from "../src/state/reducer";
 import { serverNow } from "../src/state/selectors";
 import type { CommandRecord, ConsoleState, EventMessage, ServerMessage, SnapshotMessage } from "../src/state/types";
@@ -220,6 +220,24 @@ describe("proposals", () => {
     assert.equal(secondsLeft(v, T0 + 12), 18);
     assert.equal(secondsLeft(v, null), null);
     assert.equal(proposalView({ kind: "x" }), null);
+  });
+
+  it("a proposal superseding one says what it revises: the same target moved, or a change of plan", () => {
+    const v1 = proposalView(proposal("p1", T0, { kind: "target", action: "goto" }));
+    const moved = proposalView(proposal("p2", T0 + 40, { kind: "target", action: "goto", supersedes: "p1",
+      target_lat: 15.277 + 120 / 111_195 }));
+    assert.ok(v1 && moved);
+    assert.equal(moved.supersedes, "p1");
+    const r = revision(moved, v1);
+    assert.ok(r && r.sameTarget && r.movedM !== null && Math.abs(r.movedM - 120) < 0.5, JSON.stringify(r));
+    assert.equal(revisionText(r, v1), "revises p1: the target moved 120 m");
+    const other = proposalView(proposal("p3", T0 + 40, { kind: "target", action: "goto", supersedes: "p1",
+      group_id: "g2", candidate: 0 }));
+    assert.ok(other);
+    const r3 = revision(other, v1);
+    assert.ok(r3 && !r3.sameTarget);
+    assert.equal(revisionText(r3, v1), "replaces p1 (target · goto → g1#1)");
+    assert.equal(revision(other, moved), null, "p3 does not supersede p2");
   });
 });
 

@@ -5,6 +5,8 @@
  * link or landed state changed, or the proposal it approves left the queue. Pure: clocks are arguments (client ms).
  */
 
+import type { ResolvedProposal } from "../state/types";
+
 export type ConfirmMethod = "hold" | "tap";
 
 export interface ConfirmSpec {
@@ -59,3 +61,13 @@ export const CANCEL_TEXT: Record<Exclude<ConfirmCheck, "armed">, string> = {
   changed: "The UAV's state changed (mode, armed, link or landed): confirm again.",
   gone: "The proposal is no longer pending: nothing was sent.",
 };
+
+/** Why a confirmation was dropped; one whose proposal was superseded names its successor. */
+export function cancelText(c: Exclude<ConfirmCheck, "armed">, p: Pending,
+  resolved: readonly ResolvedProposal[]): string {
+  const r = c === "gone" && p.proposalId !== undefined ? resolved.find((x) => x.id === p.proposalId) : undefined;
+  if (r?.status === "superseded") {
+    return `${r.id} was superseded${r.by ? ` by ${r.by}` : ""}: nothing was sent. Check the new one and approve again.`;
+  }
+  return CANCEL_TEXT[c];
+}

@@ -11,7 +11,7 @@ import type { ProposalView } from "../state/proposals";
 import type { Store } from "../state/store";
 import type { ConsoleState, DecisionKind, DecisionMode } from "../state/types";
 import { ACTION_LABEL, linkState, uavView, vehicleKey, type UavAction } from "../state/uav";
-import { arm, CANCEL_TEXT, check, SAFE_TTL_MS, type ConfirmSpec, type Pending } from "./confirm";
+import { arm, cancelText, check, SAFE_TTL_MS, type ConfirmSpec, type Pending } from "./confirm";
 import { commandsText, fmtPoint } from "./labels";
 
 export interface CandidatePick {
@@ -290,9 +290,9 @@ export class UavControl {
       const ids = new Set(state.proposals.map((q) => String(q.id)));
       const c = check(this.pending, now, this.key(state), ids);
       if (c !== "armed") {
+        this.cancelled = { text: cancelText(c, this.pending, state.resolved), atMs: now };
         this.pending = null;
         this.run = null;
-        this.cancelled = { text: CANCEL_TEXT[c], atMs: now };
         changed = true;
       }
     }

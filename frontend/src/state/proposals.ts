@@ -2,6 +2,7 @@
  * Planner proposals (payload: backend contracts/proposals.py Proposal) as the approval queue shows them, and the
  * words for how one left the queue. Times are server seconds (UTC epoch live; the demo's replay clock).
  */
+import { distanceM } from "../geo/geodesy";
 import { isObj, num } from "./parse";
 import type { ResolvedProposal } from "./types";
 
@@ -28,6 +29,8 @@ export interface ProposalView {
   createdT: number | null;
   expiresT: number | null;
   commands: string[];
+  /** the id of the proposal this one replaces, if any */
+  supersedes: string | null;
 }
 
 function s(v: unknown, fallback = ""): string {
@@ -63,7 +66,31 @@ export function proposalView(p: Record<string, unknown>): ProposalView | null {
       roundTripS: num(a.round_trip_s), chosen: a.chosen === true,
     })),
     beliefT: num(belief.t), createdT: num(p.created_t), expiresT: num(p.expires_t), commands,
+    supersedes: typeof p.supersedes === "string" ? p.supersedes : null,
   };
+}
+
+/** How a proposal revises the one it supersedes: same kind and target (a moved target: how far, m), or a change. */
+export interface Revision {
+  of: string;
+  sameTarget: boolean;
+  movedM: number | null;
+}
+
+export function revision(next: ProposalView, prev: ProposalView): Revision | null {
+  if (next.supersedes !== prev.id) return null;
+  const sameTarget = next.kind === prev.kind && next.action === prev.action && next.label === prev.label;
+  const movedM = next.targetLat === null || next.targetLon === null || prev.targetLat === null ||
+    prev.targetLon === null ? null : distanceM(prev.targetLat, prev.targetLon, next.targetLat, next.targetLon);
+  return { of: prev.id, sameTarget, movedM };
+}
+
+/** "revises plan-00041: the target moved 120 m" / "replaces plan-00041 (target → g2#0)". */
+export function revisionText(r: Revision, prev: ProposalView): string {
+  if (r.sameTarget) {
+    return r.movedM === null ? `revises ${r.of}` : `revises ${r.of}: the target moved ${Math.round(r.movedM)} m`;
+  }
+  return `replaces ${r.of} (${prev.kind} · ${prev.action}${prev.label ? ` → ${prev.label}` : ""})`;
 }
 
 /** Seconds left before it expires (server clock), or null if it has no expiry or the clock is unknown. */

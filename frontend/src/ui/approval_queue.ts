@@ -3,9 +3,12 @@
  * their reason, the expected time to rendezvous of each alternative, the belief snapshot they came from and a
  * countdown to their expiry on the server's clock; approve / reject behind the confirm bar. Proposals resolved
  * elsewhere leave with a short note ("approved by operator", "superseded", "expired"); a 409 shows its reason.
+ * A proposal that supersedes a shown one takes its card's place (the planner re-proposes a drifting target every
+ * ~40 s in a long dive; appended at the end, the Approve button moved under the operator's finger) and says what
+ * changed ("revises plan-00041: the target moved 120 m").
  */
 import type { UavControl } from "../control/uav_control";
-import { proposalView, resolutionText, secondsLeft, type ProposalView } from "../state/proposals";
+import { proposalView, resolutionText, revision, revisionText, secondsLeft, type ProposalView } from "../state/proposals";
 import type { ConsoleState } from "../state/types";
 import { formatAge, h, setAttrs, setText } from "./dom";
 
@@ -31,6 +34,13 @@ interface Card {
   manual: boolean;
 }
 
+function revisionLine(v: ProposalView, replaced: Card | undefined): HTMLElement[] {
+  const r = replaced === undefined ? null : revision(v, replaced.view);
+  if (r === null || replaced === undefined) return [];
+  return [h("p", { class: "proposal-revision", "data-testid": "proposal-revision", "data-of": r.of },
+    revisionText(r, replaced.view))];
+}
+
 export class ApprovalQueue {
   readonly el: HTMLElement;
   private readonly list = h("div", { class: "proposal-list" });
@@ -47,7 +57,7 @@ export class ApprovalQueue {
       h("h2", {}, "Approvals ", this.count), this.empty, this.list, this.flashes, this.result);
   }
 
-  private card(v: ProposalView, manual: boolean): Card {
+  private card(v: ProposalView, manual: boolean, replaced: Card | undefined): Card {
     const countdown = h("span", { class: "countdown", "data-testid": "proposal-countdown" });
     const age = h("span", { class: "belief-age" });
     const alts = h("table", { class: "alternatives", "data-testid": "proposal-alternatives" },
@@ -72,6 +82,7 @@ export class ApprovalQueue {
       "data-kind": v.kind, "data-status": "pending" },
     h("header", {}, h("strong", { class: "proposal-title" }, `${v.kind.toUpperCase()} · ${v.action}${v.label ? ` → ${v.label}` : ""}`),
       countdown),
+    ...revisionLine(v, replaced),
     h("p", { class: "proposal-reason", "data-testid": "proposal-reason" }, v.reason),
     h("p", { class: "proposal-meta" }, `${v.id} · E[time to meet] ${fmtS(v.expectedS)} · commands: ${v.commands.join(" → ")}`),
     h("p", { class: "proposal-meta" }, `from beliefs at ${clock(v.beliefT)} `, age), alts, actions);
@@ -83,14 +94,19 @@ export class ApprovalQueue {
     const isManual = (v: ProposalView) => state.modes?.[v.kind as keyof NonNullable<ConsoleState["modes"]>] === "manual";
     const wanted = new Set(views.map((v) => v.id));
     // A card goes when its proposal does, and is rebuilt if its kind became (or stopped being) manual.
+    const leaving = new Map<string, Card>();
     for (const [id, c] of this.cards) {
-      if (!wanted.has(id) || c.manual !== isManual(c.view)) { c.el.remove(); this.cards.delete(id); }
+      if (!wanted.has(id) || c.manual !== isManual(c.view)) { leaving.set(id, c); this.cards.delete(id); }
     }
     for (const v of views) {
       if (this.cards.has(v.id)) continue;
-      const c = this.card(v, isManual(v));
+      const old = v.supersedes === null ? undefined : leaving.get(v.supersedes);
+      const c = this.card(v, isManual(v), old);
       this.cards.set(v.id, c);
-      if (v.kind === "return") {
+      if (old !== undefined && v.kind !== "return") {
+        old.el.replaceWith(c.el);
+        leaving.delete(old.view.id);
+      } else if (v.kind === "return") {
         // The one that cannot wait: first in the queue, and scrolled into view in the dock (a walkthrough found a
         // pending return scrolled 195 px above the dock's top while the UAV flew on to its battery failsafe).
         this.list.prepend(c.el);
@@ -99,6 +115,7 @@ export class ApprovalQueue {
         this.list.append(c.el);
       }
     }
+    for (const c of leaving.values()) c.el.remove();
     setText(this.count, String(views.length));
     setAttrs(this.count, { "data-count": String(views.length) });
     this.empty.hidden = views.length > 0;
