@@ -6,7 +6,7 @@ import { initialState, reduce } from "../src/state/reducer";
 import { serverNow } from "../src/state/selectors";
 import type { CommandRecord, ConsoleState, EventMessage, ServerMessage, SnapshotMessage } from "../src/state/types";
 import {
-  allowedActions, formatFlightTime, linkState, offDeckM, reachRadiusM, reserveS, returnWarning, uavView, vehicleKey,
+  allowedActions, flightLeftText, formatFlightTime, linkState, offDeckM, reachRadiusM, reserveS, returnWarning, uavView, vehicleKey,
 } from "../src/state/uav";
 
 const T0 = 1_797_222_384;
@@ -111,6 +111,11 @@ describe("UAV telemetry", () => {
     assert.ok(atSea !== null && Math.abs(atSea - 2400) < 5, String(atSea));
     assert.equal(offDeckM({ ...onDeck, uav: { ...DECK, lat: north(2400), alt_m: 30, landed: "in_air" } }), null);
     assert.equal(offDeckM({ ...onDeck, boat: null }), null);
+    // the dive clocks' UAV line: flight left on the deck and in the air, not for a UAV down at sea
+    assert.equal(flightLeftText(onDeck), "· UAV flight left 15:00");
+    assert.equal(flightLeftText({ ...onDeck, uav: { ...DECK, lat: north(2400) } }),
+      "· UAV down at sea 2.4 km from the boat");
+    assert.equal(flightLeftText({ ...onDeck, uav: null }), "");
   });
 
   it("the return warning comes a minute before the way back (cruise + descent + reserve) eats the flight left", () => {

@@ -4,7 +4,7 @@
  * and the reachable-radius estimate. Pure: times and clocks are arguments.
  * Altitudes metres above home (the boat); speeds m/s; headings compass degrees; times seconds.
  */
-import { distanceM } from "../geo/geodesy";
+import { distanceM, formatDistance } from "../geo/geodesy";
 import { isObj, num } from "./parse";
 import type { ConsoleState } from "./types";
 
@@ -153,6 +153,16 @@ export function formatFlightTime(s: number | null): string {
   const t = Math.max(0, Math.round(s));
   if (t >= 3600) return `${Math.floor(t / 3600)} h ${String(Math.floor((t % 3600) / 60)).padStart(2, "0")} min`;
   return `${Math.floor(t / 60)}:${String(t % 60).padStart(2, "0")}`;
+}
+
+/** The dive clocks' UAV line: the flight left to set against the surfacings, or, for a UAV down at sea, that
+ * (its battery is no flight for this encounter); "" without telemetry. */
+export function flightLeftText(state: ConsoleState): string {
+  const v = uavView(state.uav);
+  if (v === null) return "";
+  const off = offDeckM(state);
+  if (off !== null) return `· UAV down at sea ${formatDistance(off)} from the boat`;
+  return v.remaining_flight_s === null ? "" : `· UAV flight left ${formatFlightTime(v.remaining_flight_s)}`;
 }
 
 export const ACTION_LABEL: Record<UavAction, string> = {

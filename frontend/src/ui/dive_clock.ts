@@ -6,7 +6,6 @@
  */
 import { diveClockViews, formatClock, newlyOpened, type DiveClockView, type WindowState } from "../state/dive_clock";
 import type { ConsoleState } from "../state/types";
-import { formatFlightTime } from "../state/uav";
 import { h, setAttrs, setText } from "./dom";
 
 const BADGE: Record<WindowState, string> = {
@@ -44,7 +43,8 @@ export class DiveClockPanel {
       h("h3", {}, "Dive clocks ", this.flight), this.alertBox, this.empty, this.list);
   }
 
-  update(state: ConsoleState, now: number | null, remainingFlightS: number | null): void {
+  /** flightLine: the UAV's line beside the title (state/uav.ts flightLeftText) */
+  update(state: ConsoleState, now: number | null, flightLine: string): void {
     const stale = state.beliefs !== null && now !== null && now - state.beliefs.t > 60;
     const views = diveClockViews(state.diveClocks, now);
     const opened = newlyOpened(this.seen, views);
@@ -52,7 +52,7 @@ export class DiveClockPanel {
     for (const v of views) this.seen.set(v.id, v.alert);
     const alerting = new Set(views.filter((v) => v.alert).map((v) => v.id));
     this.alerts = [...this.alerts.filter((id) => alerting.has(id)), ...opened.filter((id) => !this.alerts.includes(id))];
-    setText(this.flight, remainingFlightS === null ? "" : `· UAV flight left ${formatFlightTime(remainingFlightS)}`);
+    setText(this.flight, flightLine);
     this.empty.hidden = views.length > 0;
     for (const [id, row] of this.rows) if (!views.some((v) => v.id === id)) { row.el.remove(); this.rows.delete(id); }
     views.forEach((v, i) => {

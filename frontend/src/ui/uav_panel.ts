@@ -10,7 +10,8 @@ import { commandSummaries } from "../state/commands";
 import { serverNow } from "../state/selectors";
 import type { ConsoleState } from "../state/types";
 import {
-  ACTION_LABEL, allowedActions, formatFlightTime, linkState, offDeckM, reachRadiusM, reserveS, uavView, type UavAction,
+  ACTION_LABEL, allowedActions, flightLeftText, formatFlightTime, linkState, offDeckM, reachRadiusM, reserveS, uavView,
+  type UavAction,
 } from "../state/uav";
 import { DiveClockPanel } from "./dive_clock";
 import { h, setAttrs, setText } from "./dom";
@@ -71,7 +72,7 @@ export class UavPanel {
     this.none.hidden = v !== null;
     this.body.hidden = v === null;
     this.rest.hidden = v === null;
-    this.dive.update(state, serverNow(state, nowMs), v?.remaining_flight_s ?? null);
+    this.dive.update(state, serverNow(state, nowMs), flightLeftText(state));
     setAttrs(this.el, { "data-link": link, "data-airborne": String(v?.airborne ?? false), "data-mode": v?.mode ?? "",
       "data-armed": String(v?.armed ?? false) });
     if (v === null) return;
