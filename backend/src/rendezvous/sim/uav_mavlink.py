@@ -19,6 +19,7 @@ from typing import Any
 
 from rendezvous.adapters.mavlink.client import GroundStation
 from rendezvous.core.geo import LocalFrame
+from rendezvous.core.safety import RETURNING_MODES
 from rendezvous.sim.study_config import StudyConfig
 from rendezvous.sim.vehicle import Personality, SimVehicle, VehicleConfig
 from rendezvous.sim.vehicle_link import Faults, VehicleLink
@@ -171,7 +172,7 @@ class MavlinkUavModel:
             self._returning = False
         if air and v.remaining_flight_s is not None and v.remaining_flight_s <= 0.0:
             self._empty = True
-        if air and v.mode in ("RTL", "LAND", "AUTO.RTL", "AUTO.LAND"):
+        if air and (v.mode or "").upper() in RETURNING_MODES:
             self._returning = True
         self._airborne = air
 
