@@ -36,6 +36,8 @@ describe("confirm-to-act", () => {
     assert.equal(cancelText("gone", approve, [{ ...superseded[0], status: "approved", by: "operator" }]),
       CANCEL_TEXT.gone);
     assert.equal(cancelText("expired", approve, superseded), CANCEL_TEXT.expired);
+    assert.equal(cancelText("gone", approve, [{ ...superseded[0], status: "withdrawn", by: "system",
+      note: "the UAV is on the ground" }]), "p1 was withdrawn (the UAV is on the ground): nothing was sent.");
   });
 });
 

@@ -207,6 +207,14 @@ describe("proposals", () => {
     assert.deepEqual(e.resolved.map((r) => [r.id, r.status]), [["p1", "superseded"], ["p2", "expired"]]);
   });
 
+  it("a proposal the server withdrew (moot) leaves the queue with the server's reason", () => {
+    const s = run([snapshot(1), ev(2, "proposal", T0 + 1, proposal("p1", T0 + 1)),
+      ev(3, "proposal_resolution", T0 + 2, { id: "p1", status: "withdrawn", resolved_by: "system",
+        note: "the UAV is on the ground", t: T0 + 2 })]);
+    assert.deepEqual(s.proposals, []);
+    assert.equal(resolutionText(s.resolved[0]), "withdrawn: the UAV is on the ground");
+  });
+
   it("a 409 from the server drops the proposal with that status", () => {
     const s = run([snapshot(1), ev(2, "proposal", T0 + 1, proposal("p1", T0 + 1))]);
     const g = reduce(s, { type: "proposal_gone", id: "p1", status: "approved", by: "operator" }, 3000);

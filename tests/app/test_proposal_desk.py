@@ -15,7 +15,7 @@ import pytest
 from rendezvous.app.checkpoint import CheckPoint
 from rendezvous.app.clock import ManualClock
 from rendezvous.app.pipeline_types import Emission, StoredEvent
-from rendezvous.app.proposal_desk import ProposalDesk, ProposalError
+from rendezvous.app.proposal_desk import ProposalDesk, ProposalError, moot_reason
 from rendezvous.app.runtime import Runtime
 from rendezvous.contracts.proposals import Proposal
 from tests.app.server_fixtures import NOW, make_settings
@@ -239,5 +239,66 @@ def test_a_kind_set_to_autonomous_runs_its_pending_proposal_and_one_taken_back_w
     _propose(rt, proposal("t2", kind="target"))
     time.sleep(0.2)
     assert len(v.sent) == 1 and rt.view.proposals["t2"]["status"] == "pending"
+    desk.close()
+    rt.stop()
+
+
+def _acked(kind: str, origin: str) -> dict[str, Any]:
+    """A command's final ACK as the MAVLink bridge logs it."""
+    return {
+        "type": "uav_command",
+        "t": NOW,
+        "command_id": "c1",
+        "kind": kind,
+        "origin": origin,
+        "stage": "acked",
+        "params": {"final": "yes"},
+    }
+
+
+def test_moot_reason_names_what_made_a_pending_proposal_moot() -> None:
+    tel = {"t": NOW, "landed": "in_air"}
+    assert moot_reason({"kind": "takeoff"}, "uav_telemetry", tel) == "the UAV is already airborne"
+    assert moot_reason({"kind": "target"}, "uav_telemetry", tel) is None
+    ground = {**tel, "landed": "on_ground"}
+    for kind in ("target", "return"):
+        assert moot_reason({"kind": kind}, "uav_telemetry", ground) == "the UAV is on the ground"
+        assert moot_reason({"kind": kind}, "uav_telemetry", {**tel, "landed": None}) is None
+    assert moot_reason({"kind": "takeoff"}, "uav_telemetry", ground) is None
+    assert moot_reason({"kind": "return"}, "uav_command", _acked("rtl", "safety")) == (
+        "a return is under way (the reserve guard's RTL)"
+    )
+    assert moot_reason({"kind": "target"}, "uav_command", _acked("land", "operator")) == (
+        "a return is under way (the operator's LAND)"
+    )
+    assert moot_reason({"kind": "target"}, "uav_command", _acked("orbit", "operator")) is not None
+    assert moot_reason({"kind": "target"}, "uav_command", _acked("orbit", "proposal")) is None
+    assert moot_reason({"kind": "takeoff"}, "uav_command", _acked("takeoff", "operator")) is not None
+    assert moot_reason({"kind": "takeoff"}, "uav_command", _acked("rtl", "operator")) is None
+    # only the final ACK counts: not a send, a refusal, or a step of a longer command
+    for cmd in ({**_acked("rtl", "operator"), "stage": "sent"}, {**_acked("rtl", "operator"), "params": {}}):
+        assert moot_reason({"kind": "target"}, "uav_command", cmd) is None
+
+
+def test_a_moot_proposal_is_withdrawn_and_can_no_longer_be_approved(tmp_path: Path) -> None:
+    """A walkthrough found "goto g3#0" still approvable after the operator's RETURN had landed the UAV, and a
+    return proposal pending through the reserve guard's RTL until it expired."""
+    v = FakeVehicle(airborne=True)
+    rt, desk = _start(tmp_path, ManualClock(NOW), v)
+    _propose(rt, proposal("t1", kind="target"))
+    _propose(rt, proposal("s1", kind="takeoff"))
+    _log(rt, "uav_command", _acked("rtl", "operator"))
+    assert _wait_for(lambda: rt.view.proposals["t1"]["status"] == "withdrawn")
+    assert rt.view.proposals["t1"]["resolved_by"] == "system"
+    assert rt.view.proposals["t1"]["note"] == "a return is under way (the operator's RTL)"
+    assert rt.view.proposals["s1"]["status"] == "pending", "an RTL does not make a takeoff moot"
+    with pytest.raises(ProposalError, match="withdrawn"):
+        desk.resolve("t1", "approved", "operator")
+    _propose(rt, proposal("r1", kind="return"))
+    _log(rt, "uav_telemetry", {"type": "uav_telemetry", "t": NOW, "source": "mavlink", "landed": "on_ground"})
+    assert _wait_for(lambda: rt.view.proposals["r1"]["status"] == "withdrawn")
+    assert v.sent == [], "a withdrawal sends nothing"
+    resolutions = [e.payload for e in rt.store.iter_encounter(rt.encounter) if e.type == "proposal_resolution"]
+    assert [(r["id"], r["status"]) for r in resolutions] == [("t1", "withdrawn"), ("r1", "withdrawn")]
     desk.close()
     rt.stop()

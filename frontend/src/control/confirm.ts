@@ -69,5 +69,6 @@ export function cancelText(c: Exclude<ConfirmCheck, "armed">, p: Pending,
   if (r?.status === "superseded") {
     return `${r.id} was superseded${r.by ? ` by ${r.by}` : ""}: nothing was sent. Check the new one and approve again.`;
   }
+  if (r?.status === "withdrawn") return `${r.id} was withdrawn${r.note ? ` (${r.note})` : ""}: nothing was sent.`;
   return CANCEL_TEXT[c];
 }

@@ -99,8 +99,9 @@ export function secondsLeft(p: ProposalView, serverNow: number | null): number |
   return p.expiresT - serverNow;
 }
 
-/** "approved by operator", "approved by autonomy", "rejected by operator", "superseded by plan-00002", "expired". */
-export function resolutionText(r: Pick<ResolvedProposal, "status" | "by">): string {
+/** "approved by operator", "approved by autonomy", "rejected by operator", "superseded by plan-00002", "expired",
+ * "withdrawn: the UAV is on the ground". */
+export function resolutionText(r: Pick<ResolvedProposal, "status" | "by" | "note">): string {
   switch (r.status) {
     case "approved":
       return `approved by ${r.by ?? "an operator"}`;
@@ -112,6 +113,8 @@ export function resolutionText(r: Pick<ResolvedProposal, "status" | "by">): stri
       return r.by ? `superseded by ${r.by}` : "superseded";
     case "expired":
       return "expired";
+    case "withdrawn":
+      return r.note ? `withdrawn: ${r.note}` : "withdrawn";
     default:
       return r.status;
   }

@@ -98,9 +98,10 @@ export function applyOperatorAction(state: ConsoleState, t: number, p: Obj): Con
   }
 }
 
-function resolvedEntry(p: Obj, status: string, by: string | null, nowMs: number): ResolvedProposal {
+function resolvedEntry(p: Obj, status: string, by: string | null, nowMs: number, note: string | null = null):
+  ResolvedProposal {
   return { id: proposalId(p) ?? "?", kind: String(p.kind ?? "?"), action: String(p.action ?? p.kind ?? "?"), status,
-    by, atMs: nowMs };
+    by, atMs: nowMs, note };
 }
 
 function addResolved(list: ResolvedProposal[], r: ResolvedProposal): ResolvedProposal[] {
@@ -125,8 +126,9 @@ export function applyResolution(state: ConsoleState, p: Obj, nowMs: number): Con
   if (old === undefined) return state;
   const status = typeof p.status === "string" ? p.status : "resolved";
   const by = typeof p.resolved_by === "string" ? p.resolved_by : typeof p.by === "string" ? p.by : null;
+  const note = typeof p.note === "string" ? p.note : null;
   return { ...state, proposals: state.proposals.filter((q) => q !== old),
-    resolved: addResolved(state.resolved, resolvedEntry(old, status, by, nowMs)) };
+    resolved: addResolved(state.resolved, resolvedEntry(old, status, by, nowMs, note)) };
 }
 
 /** A REST answer says a proposal is no longer pending (409): drop it with that status. */

@@ -151,8 +151,10 @@ export interface ResolvedProposal {
   id: string;
   kind: string;
   action: string;
-  status: "approved" | "auto_approved" | "rejected" | "superseded" | "expired" | string;
+  status: "approved" | "auto_approved" | "rejected" | "superseded" | "expired" | "withdrawn" | string;
   by: string | null;
+  /** the server's reason, for a withdrawn one ("a return is under way (the operator's RTL)") */
+  note?: string | null;
   /** client monotonic ms when the console learnt of it (the flash is timed on the tablet, not the server) */
   atMs: number;
 }

@@ -266,3 +266,24 @@ def test_an_operators_or_the_guards_return_ends_target_proposals() -> None:
     )
     later = [x for x in _targets(props) if x[0] > 1000.0]
     assert later and all(x[0] >= 1200.0 + PARAMS.loiter_s for x in later), later
+
+
+def test_after_an_operators_takeoff_the_planner_proposes_a_target() -> None:
+    """The takeoff proposal's target is not where a hand-launched UAV is going: once airborne it gets a proposal."""
+    props = _feed(0)
+    assert props and props[0]["kind"] == "takeoff"
+    t0 = props[0]["created_t"]
+    pipe = Pipeline(MemoryLog(), [PlannerConsumer(PARAMS, seed=0)])
+    lon, lat = _ll(0.0, 0.0)
+    out: list[dict[str, Any]] = []
+    for k in range(30):
+        t = 1000.0 + 10.0 * k
+        up = t > t0
+        evs = pipe.submit("boat_fix", t, {"t": t, "lat": lat, "lon": lon, "sog_mps": 2.0, "cog_deg": 90.0})
+        tel = {"t": t, "lat": lat, "lon": lon, "alt_m": 30.0 if up else 0.0, "remaining_flight_s": 600.0}
+        evs += pipe.submit("uav_telemetry", t, {**tel, "landed": "in_air" if up else "on_ground", "mode": "GUIDED"})
+        evs += pipe.submit("belief_snapshot", t, _snapshot(t, "vocal" if k < 10 else "surfaced", 1095.0))
+        if t == t0:
+            evs += pipe.submit("uav_command", t, _command(t, "takeoff", None, alt_m=30.0))
+        out += [e.payload for e in evs if e.type == "proposal"]
+    assert [p["kind"] for p in out][:2] == ["takeoff", "target"], [(p["kind"], p["created_t"]) for p in out]

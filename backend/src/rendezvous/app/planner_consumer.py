@@ -161,14 +161,17 @@ class PlannerConsumer:
         the operator's own point. No other target is proposed until the UAV has loitered there `loiter_s` (then the
         next candidate, as after the planner's own), so autonomy does not overrule an operator's choice; a return
         is still proposed when the battery calls for it. An RTL or LAND is a return under way: no target proposals
-        until the UAV is down or sent out again. A STOP changes nothing. Commands from proposals and autonomy were
-        assumed when proposed."""
+        until the UAV is down or sent out again. An operator's takeoff has no target yet (one is proposed). A STOP
+        changes nothing. Commands from proposals and autonomy were assumed when proposed."""
         params = p.get("params") or {}
         if p.get("stage") != "acked" or params.get("final") != "yes" or p.get("origin") not in ("operator", "safety"):
             return
         kind = p.get("kind")
         if kind in ("rtl", "land"):
             self.returning, self.current, self.loitered_s, self.held = True, None, 0.0, False
+            return
+        if kind == "takeoff" and p.get("origin") == "operator":
+            self.current, self.loitered_s, self.held = None, 0.0, False  # not the target of a takeoff proposal
             return
         if kind not in ("goto", "orbit") or not _finite(params.get("lat")) or not _finite(params.get("lon")):
             return

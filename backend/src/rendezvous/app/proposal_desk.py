@@ -8,6 +8,10 @@
   that calls `on_event`). While autonomy is suspended (a pilot or the autopilot took over) it leaves the proposal
   pending, for the operator to approve or let expire. A proposal it does not run is logged with the reason.
 - manual: proposals are advice; they cannot be approved (the operator sends commands).
+- withdrawn: a pending proposal the vehicle's own course made moot (`moot_reason`: a takeoff once the UAV is
+  airborne, a go-to or return once it is on the ground or an RTL/LAND is acked, a go-to once an operator commanded
+  one, a takeoff once an operator took off) is resolved "withdrawn" by the system, with the reason, so it cannot be
+  approved later: a walkthrough found a go-to still approvable after the operator's RETURN had landed the UAV.
 
 Either way each proposal is resolved once (a `proposal_resolution` event) and its commands go, in order, through
 the single check point, stopping at the first refusal. Every operator approval or rejection is logged as an
@@ -30,6 +34,32 @@ VIEW_WAIT_S = 5.0  # how long the autonomy worker waits for the live view to rec
 
 log = logging.getLogger(__name__)
 
+_AIRBORNE = ("in_air", "taking_off")
+
+
+def moot_reason(prop: dict[str, Any], ev_type: str, payload: dict[str, Any]) -> str | None:
+    """Why a pending proposal no longer applies after this event (telemetry or a command's final ACK), else None."""
+    kind = prop.get("kind")
+    if ev_type == "uav_telemetry":
+        landed = payload.get("landed")
+        if kind == "takeoff" and landed in _AIRBORNE:
+            return "the UAV is already airborne"
+        if kind in ("target", "return") and landed == "on_ground":
+            return "the UAV is on the ground"
+        return None
+    params = payload.get("params") or {}
+    if ev_type != "uav_command" or payload.get("stage") != "acked" or params.get("final") != "yes":
+        return None
+    cmd, origin = payload.get("kind"), payload.get("origin")
+    by = {"operator": "the operator's", "safety": "the reserve guard's"}.get(str(origin), "an approved")
+    if cmd in ("rtl", "land") and kind in ("target", "return"):
+        return f"a return is under way ({by} {str(cmd).upper()})"
+    if origin == "operator" and cmd in ("goto", "orbit") and kind == "target":
+        return f"the operator sent the UAV on a {cmd} meanwhile"
+    if origin == "operator" and cmd == "takeoff" and kind == "takeoff":
+        return "the operator took off meanwhile"
+    return None
+
 
 class ProposalError(Exception):
     def __init__(self, status: int, detail: Any) -> None:
@@ -43,7 +73,9 @@ class ProposalDesk:
         self._lock = threading.Lock()
         # resolved here but maybe not yet in the live view (which the hub's loop updates a moment later)
         self._resolved: dict[str, dict[str, Any]] = {}
-        self._queue: queue.Queue[tuple[str, int] | None] = queue.Queue()
+        # (proposal id, seq of the event that queued it, None to run it or the reason to withdraw it)
+        self._queue: queue.Queue[tuple[str, int, str | None] | None] = queue.Queue()
+        self._withdrawing: set[str] = set()
         self._worker = threading.Thread(target=self._run, name="autonomy", daemon=True)
         self._worker.start()
 
@@ -133,7 +165,16 @@ class ProposalDesk:
         (a return proposed during a takeover would otherwise wait for an operator who just handed over)."""
         view = self.runtime.view
         if ev.type == "proposal" and view.modes.get(ev.payload.get("kind")) == "autonomous":
-            self._queue.put((str(ev.payload.get("id")), ev.seq))
+            self._queue.put((str(ev.payload.get("id")), ev.seq, None))
+            return
+        if ev.type in ("uav_telemetry", "uav_command"):
+            for pid, prop in list(view.proposals.items()):
+                if prop.get("status") != "pending" or pid in self._withdrawing or pid in self._resolved:
+                    continue
+                why = moot_reason(prop, ev.type, ev.payload)
+                if why is not None:
+                    self._withdrawing.add(pid)
+                    self._queue.put((pid, ev.seq, why))
             return
         if ev.type != "operator_action":
             return
@@ -146,7 +187,7 @@ class ProposalDesk:
             return
         for pid, prop in list(view.proposals.items()):
             if prop.get("status") == "pending" and prop.get("kind") in kinds:
-                self._queue.put((pid, ev.seq))
+                self._queue.put((pid, ev.seq, None))
 
     def _view_has(self, seq: int) -> bool:
         """Wait (wall clock, at most VIEW_WAIT_S) until the live view has applied the event `seq`."""
@@ -162,7 +203,10 @@ class ProposalDesk:
             item = self._queue.get()
             if item is None:
                 return
-            pid, seq = item
+            pid, seq, withdraw = item
+            if withdraw is not None:
+                self._withdraw(pid, withdraw)
+                continue
             if not self._view_has(seq):
                 log.warning("autonomous proposal %s not run: not in the live view %.0f s after it", pid, VIEW_WAIT_S)
                 continue
@@ -179,3 +223,12 @@ class ProposalDesk:
                 log.info("autonomous proposal %s not run: %s", pid, err.detail)
                 continue
             self._execute(prop, "autonomy", "system")
+
+    def _withdraw(self, pid: str, why: str) -> None:
+        try:
+            self._claim(pid, "withdrawn", "system", why)
+            log.info("proposal %s withdrawn: %s", pid, why)
+        except ProposalError as err:  # approved, expired or superseded meanwhile: nothing to withdraw
+            log.debug("proposal %s not withdrawn: %s", pid, err.detail)
+        finally:
+            self._withdrawing.discard(pid)
