@@ -121,3 +121,31 @@ def test_a_since_seq_beyond_the_store_is_a_client_error(client: Any) -> None:
     """Found by the OpenAPI fuzzer: 2**63 overflowed SQLite's INTEGER and answered 500."""
     assert client.get("/api/v1/events", params={"since_seq": 2**63}).status_code == 422
     assert client.get("/api/v1/events", params={"since_seq": 2**63 - 1}).json()["events"] == []
+
+
+def _csv_header(client: Any, **params: Any) -> tuple[list[str], int]:
+    r = client.get("/api/v1/encounters/enc/export", params={"format": "csv", **params})
+    assert r.status_code == 200 and r.headers["content-type"].startswith("text/csv")
+    rows = list(csv.reader(io.StringIO(r.text)))
+    return rows[0], len(rows) - 1
+
+
+@pytest.mark.parametrize(
+    "ty", ["boat_fix", "acoustic_aoa_batch", "belief_snapshot", "belief_status", "maneuver_advice"]
+)
+def test_an_empty_csv_export_has_the_header_of_a_full_one(client: Any, ty: str) -> None:
+    full, n = _csv_header(client, type=ty)
+    empty, none = _csv_header(client, type=ty, t_from=-2e9, t_to=-1e9)  # before the trace
+    assert n > 0 and none == 0
+    assert empty == full and full[:4] == ["seq", "type", "t", "encounter"] and len(full) > 5
+
+
+def test_an_empty_csv_export_of_types_not_in_the_encounter_has_their_columns(client: Any) -> None:
+    cols, n = _csv_header(client, type=["uav_command", "proposal_resolution"])
+    assert n == 0
+    assert cols[:4] == ["seq", "type", "t", "encounter"]
+    assert {"payload.kind", "payload.stage", "payload.origin", "payload.command_id"} <= set(cols)
+    assert {"payload.id", "payload.status", "payload.resolved_by", "payload.note"} <= set(cols)
+    fix, status = _csv_header(client, type="boat_fix")[0], _csv_header(client, type="belief_status")[0]
+    both, _ = _csv_header(client, type=["boat_fix", "belief_status"], t_from=-2e9, t_to=-1e9)
+    assert both == fix + [c for c in status if c not in fix]  # each type's columns in the order asked

@@ -10,9 +10,14 @@ import io
 import json
 from collections.abc import Iterable
 from itertools import pairwise
-from typing import Any
+from types import NoneType, UnionType
+from typing import Any, Union, get_args, get_origin
+
+from pydantic import BaseModel
 
 from rendezvous.app.pipeline_types import StoredEvent
+from rendezvous.contracts.events import INPUT_MODELS
+from rendezvous.contracts.proposals import Proposal
 from rendezvous.core.geo import lon_delta_deg
 
 BBox = tuple[float, float, float, float]  # min lon, min lat, max lon, max lat
@@ -26,6 +31,42 @@ DECISION_TYPES = (
     "belief_status",
     "last_seen_diving",
 )
+
+
+DERIVED_COLUMNS: dict[str, tuple[str, ...]] = {
+    # payload fields of the events the server makes itself (no contract model): estimator, desk, clock
+    "belief_snapshot": ("t", "beliefs", "clusters"),
+    "belief_status": ("t", "id", "status", "previous", "event", "reason", "since_t"),
+    "maneuver_advice": ("t", "belief", "range_m", "bearing_deg", "action", "heading_deg", "reason", "hold_s"),
+    "proposal_resolution": ("id", "status", "resolved_by", "note", "t"),
+    "clock": ("t",),
+}
+
+
+def model_columns(model: type[BaseModel], prefix: str = "") -> tuple[str, ...]:
+    """Dotted payload columns of a contract model, in field order, as `flatten` names them: a nested model's fields
+    one column each, a list one column; a free-form dict (UAV command params, operator action detail) has no fixed
+    columns (its keys become columns only where rows have them)."""
+    out: list[str] = []
+    for name, field in model.model_fields.items():
+        inner = [a for a in get_args(field.annotation) if a is not NoneType]
+        ann = inner[0] if get_origin(field.annotation) in (Union, UnionType) and len(inner) == 1 else field.annotation
+        if isinstance(ann, type) and issubclass(ann, BaseModel):
+            out += model_columns(ann, f"{prefix}{name}.")
+        elif ann is not dict and get_origin(ann) is not dict:
+            out.append(prefix + name)
+    return tuple(out)
+
+
+EVENT_COLUMNS: dict[str, tuple[str, ...]] = {
+    **{ty: model_columns(m) for ty, m in INPUT_MODELS.items()},
+    "proposal": model_columns(Proposal),
+    **DERIVED_COLUMNS,
+}
+"""The payload columns of each event type's CSV export (before any free-form dict keys); its keys are every event
+type the log holds."""
+EVENT_TYPES = tuple(EVENT_COLUMNS)
+BASE_COLUMNS = ("seq", "type", "t", "encounter")
 
 
 def parse_bbox(text: str) -> BBox:
@@ -95,15 +136,18 @@ def flatten(obj: Any, prefix: str = "") -> dict[str, Any]:
     return out
 
 
-def to_csv(events: Iterable[StoredEvent]) -> str:
-    """One row per event: seq, type, t, encounter, then the payload's flattened fields (union of columns)."""
+def to_csv(events: Iterable[StoredEvent], types: Iterable[str] = ()) -> str:
+    """One row per event: seq, type, t, encounter, then the payload's flattened fields: first the columns of each of
+    `types` (EVENT_COLUMNS, so an export with no rows still has its header), then any other field a row has."""
     rows = [
         {"seq": e.seq, "type": e.type, "t": e.t, "encounter": e.encounter, **flatten(e.payload, "payload.")}
         for e in events
     ]
     cols: list[str] = []
     seen: set[str] = set()
-    for r in rows:
+    declared = [dict.fromkeys(BASE_COLUMNS)]
+    declared += [dict.fromkeys(f"payload.{c}" for c in EVENT_COLUMNS.get(ty, ())) for ty in types]
+    for r in [*declared, *rows]:
         for k in r:
             if k not in seen:
                 seen.add(k)

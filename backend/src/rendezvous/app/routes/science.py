@@ -136,7 +136,13 @@ def tracks(
     return {"encounter": name, "track": kind, "points": points}
 
 
-@router.get("/export", summary="Events of an encounter as CSV (one row per event) or GeoJSON (one point per position)")
+@router.get(
+    "/export",
+    summary="Events of an encounter as CSV (one row per event) or GeoJSON (one point per position)",
+    description="CSV columns: seq, type, t, encounter, then `payload.<field>` (nested fields dotted, lists joined "
+    "with ';' or as JSON): first every field of each requested type, in the order asked, so an export with no "
+    "matching event still has its header; then any free-form keys rows carry (UAV command params, action detail).",
+)
 def export(
     name: NameP,
     request: Request,
@@ -152,7 +158,8 @@ def export(
     evs = _all(request, name, type, t_from, t_to)
     if format == "geojson":
         return Response(json.dumps(to_geojson(evs)), media_type="application/geo+json")
-    return Response(to_csv(evs), media_type="text/csv", headers=_attachment(f"{name}-{'-'.join(type)}.csv"))
+    body = to_csv(evs, type)  # the header of each type's columns even when no event matched
+    return Response(body, media_type="text/csv", headers=_attachment(f"{name}-{'-'.join(type)}.csv"))
 
 
 @router.get(
