@@ -15,6 +15,7 @@ from rendezvous.app.auth import Tokens
 from rendezvous.app.clock import ManualClock
 from rendezvous.app.estimator_consumer import EstimatorConsumer
 from rendezvous.app.runtime import Runtime
+from rendezvous.app.science import EVENT_TYPES, PROPOSAL_STATUSES, check_types
 from rendezvous.app.server import create_app
 from tests.app.server_fixtures import auth, make_settings
 
@@ -149,3 +150,23 @@ def test_an_empty_csv_export_of_types_not_in_the_encounter_has_their_columns(cli
     fix, status = _csv_header(client, type="boat_fix")[0], _csv_header(client, type="belief_status")[0]
     both, _ = _csv_header(client, type=["boat_fix", "belief_status"], t_from=-2e9, t_to=-1e9)
     assert both == fix + [c for c in status if c not in fix]  # each type's columns in the order asked
+
+
+def test_unknown_type_filters_are_refused_naming_the_allowed_ones(client: Any) -> None:
+    r = client.get("/api/v1/encounters/enc/export", params={"type": ["boat_fix", "bogus"]})
+    assert r.status_code == 422
+    detail = r.json()["detail"]
+    assert "bogus" in detail and all(t in detail for t in ("boat_fix", "belief_snapshot", "proposal_resolution"))
+    r = client.get("/api/v1/encounters/enc/decisions", params={"type": ["proposal", "bogus"]})
+    assert r.status_code == 422 and "decision types are" in r.json()["detail"] and "bogus" in r.json()["detail"]
+    assert client.get("/api/v1/encounters/enc/decisions", params={"type": "boat_fix"}).status_code == 422
+    ok = client.get("/api/v1/encounters/enc/decisions", params={"type": ["belief_status", "maneuver_advice"]})
+    assert ok.status_code == 200 and {e["type"] for e in ok.json()["events"]} == {"belief_status", "maneuver_advice"}
+
+
+def test_every_type_in_the_log_is_a_known_type(client: Any) -> None:
+    seen = {e["type"] for e in _pages(client, "/api/v1/events", limit=5000)}
+    assert seen and seen <= set(EVENT_TYPES)
+    check_types(["withdrawn", "pending"], PROPOSAL_STATUSES, "proposal statuses")
+    with pytest.raises(ValueError, match="proposal statuses are pending, approved"):
+        check_types(["bogus"], PROPOSAL_STATUSES, "proposal statuses")

@@ -67,6 +67,17 @@ EVENT_COLUMNS: dict[str, tuple[str, ...]] = {
 type the log holds."""
 EVENT_TYPES = tuple(EVENT_COLUMNS)
 BASE_COLUMNS = ("seq", "type", "t", "encounter")
+PROPOSAL_STATUSES = ("pending", "approved", "auto_approved", "rejected", "superseded", "expired", "withdrawn")
+"""A proposal's status in the live view (GET /api/v1/proposals?status=...): the desk's resolutions, its
+supersession by a newer one, its expiry, and 'withdrawn' (moot, retired by the server)."""
+
+
+def check_types(types: Iterable[str], allowed: Iterable[str] = EVENT_TYPES, what: str = "event types") -> None:
+    """ValueError naming the allowed values when any of `types` is not one of them."""
+    ok = tuple(allowed)
+    bad = sorted({t for t in types if t not in ok})
+    if bad:
+        raise ValueError(f"unknown {what} {', '.join(bad)}: {what} are {', '.join(ok)}")
 
 
 def parse_bbox(text: str) -> BBox:

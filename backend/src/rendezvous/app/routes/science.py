@@ -11,7 +11,7 @@ from fastapi.responses import Response
 from rendezvous.app.auth import ReadRole
 from rendezvous.app.replay_timeline import MARK_TYPES, snapshot_times, timeline
 from rendezvous.app.routes.events import BBoxQ, LimitQ, SinceQ, TFromQ, TToQ, TypeQ, rows, scan
-from rendezvous.app.science import DECISION_TYPES, to_csv, to_geojson, track, track_geojson
+from rendezvous.app.science import DECISION_TYPES, EVENT_TYPES, check_types, to_csv, to_geojson, track, track_geojson
 
 router = APIRouter(prefix="/api/v1/encounters/{name}")
 NameP = Annotated[str, Path(max_length=128, description="encounter name")]
@@ -23,6 +23,14 @@ def _encounter(request: Request, name: str) -> dict[str, Any]:
         if enc["name"] == name:
             return dict(enc)
     raise HTTPException(404, f"no encounter named {name!r}")
+
+
+def _types(types: list[str] | None, allowed: tuple[str, ...] = EVENT_TYPES, what: str = "event types") -> None:
+    """422 naming the allowed values when a type filter holds an unknown one."""
+    try:
+        check_types(types or (), allowed, what)
+    except ValueError as err:
+        raise HTTPException(422, str(err)) from err
 
 
 def _all(request: Request, name: str, types: list[str], t_from: float | None, t_to: float | None) -> list[Any]:
@@ -94,9 +102,8 @@ def decisions(
     t_to: TToQ = None,
 ) -> dict[str, Any]:
     _encounter(request, name)
-    wanted = [t for t in (type or DECISION_TYPES) if t in DECISION_TYPES]
-    if not wanted:
-        raise HTTPException(422, f"decision types are {', '.join(DECISION_TYPES)}")
+    _types(type, DECISION_TYPES, "decision types")
+    wanted = list(type or DECISION_TYPES)
     evs, cursor = scan(
         request.app.state.runtime.store,
         encounter=name,
@@ -155,6 +162,7 @@ def export(
     _encounter(request, name)
     if not type:
         raise HTTPException(422, "give one or more event types (type=...), e.g. type=boat_fix")
+    _types(type)
     evs = _all(request, name, type, t_from, t_to)
     if format == "geojson":
         return Response(json.dumps(to_geojson(evs)), media_type="application/geo+json")
