@@ -17,7 +17,7 @@ from rendezvous.app.estimator_consumer import EstimatorConsumer
 from rendezvous.app.runtime import Runtime
 from rendezvous.app.science import EVENT_TYPES, PROPOSAL_STATUSES, check_types
 from rendezvous.app.server import create_app
-from tests.app.server_fixtures import auth, make_settings
+from tests.app.server_fixtures import auth, make_app, make_settings
 
 PREFIX = "2023-11-22_trace2"
 
@@ -170,3 +170,34 @@ def test_every_type_in_the_log_is_a_known_type(client: Any) -> None:
     check_types(["withdrawn", "pending"], PROPOSAL_STATUSES, "proposal statuses")
     with pytest.raises(ValueError, match="proposal statuses are pending, approved"):
         check_types(["bogus"], PROPOSAL_STATUSES, "proposal statuses")
+
+
+def _command(t: float, kind: str, stage: str = "acked") -> tuple[str, float, dict[str, Any]]:
+    payload = {"type": "uav_command", "t": t, "command_id": f"c{t:g}", "kind": kind, "origin": "operator"}
+    return "uav_command", t, {**payload, "stage": stage, "reason": None, "params": {}}
+
+
+def test_decisions_leave_out_home_updates_unless_asked(tmp_path: Path) -> None:
+    """Home follows the boat every few seconds: 40 set_home records around 4 real decisions, pages of 3."""
+    items = [_command(100.0 + i, "set_home", "sent") for i in range(40)]
+    items[5] = _command(105.0, "takeoff")
+    items[17] = ("operator_action", 117.0, {"type": "operator_action", "t": 117.0, "role": "operator", "action": "x"})
+    items[30] = _command(130.0, "goto")
+    items[39] = _command(139.0, "rtl")
+    app = make_app(tmp_path)
+    with TestClient(app, headers=auth("science")) as c:
+        app.state.runtime.store.append_async(items, "test", notify=True).result()
+        url = "/api/v1/encounters/test/decisions"
+        pages = [c.get(url, params={"limit": 3}).json()]
+        while pages[-1]["events"]:
+            pages.append(c.get(url, params={"limit": 3, "since_seq": pages[-1]["next_seq"]}).json())
+        assert [len(p["events"]) for p in pages] == [3, 1, 0]  # full pages though most rows are left out
+        shown = [e["t"] for p in pages for e in p["events"]]
+        assert shown == [105.0, 117.0, 130.0, 139.0]
+        every = _pages(c, url, include_set_home="true", limit=7)
+        assert [e["t"] for e in every] == [t for _, t, _ in items]
+        only = _pages(c, url, type="uav_command", limit=2)
+        assert [e["payload"]["kind"] for e in only] == ["takeoff", "goto", "rtl"]
+        doc = c.get("/openapi.json").json()["paths"]["/api/v1/encounters/{name}/decisions"]["get"]
+        assert "set_home" in doc["description"] and "include_set_home" in {p["name"] for p in doc["parameters"]}
+    app.state.runtime.stop()

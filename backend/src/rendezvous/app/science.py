@@ -80,6 +80,11 @@ def check_types(types: Iterable[str], allowed: Iterable[str] = EVENT_TYPES, what
         raise ValueError(f"unknown {what} {', '.join(bad)}: {what} are {', '.join(ok)}")
 
 
+def is_home_update(ev: StoredEvent) -> bool:
+    """A `uav_command` record of kind set_home: the server moving the UAV's home to the boat (every few seconds)."""
+    return ev.type == "uav_command" and ev.payload.get("kind") == "set_home"
+
+
 def parse_bbox(text: str) -> BBox:
     """'minlon,minlat,maxlon,maxlat' in degrees; ValueError with a reason otherwise. A box whose minlon is
     east of its maxlon crosses the antimeridian (GeoJSON's convention, RFC 7946 section 5.2)."""

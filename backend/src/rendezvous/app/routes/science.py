@@ -11,7 +11,16 @@ from fastapi.responses import Response
 from rendezvous.app.auth import ReadRole
 from rendezvous.app.replay_timeline import MARK_TYPES, snapshot_times, timeline
 from rendezvous.app.routes.events import BBoxQ, LimitQ, SinceQ, TFromQ, TToQ, TypeQ, rows, scan
-from rendezvous.app.science import DECISION_TYPES, EVENT_TYPES, check_types, to_csv, to_geojson, track, track_geojson
+from rendezvous.app.science import (
+    DECISION_TYPES,
+    EVENT_TYPES,
+    check_types,
+    is_home_update,
+    to_csv,
+    to_geojson,
+    track,
+    track_geojson,
+)
 
 router = APIRouter(prefix="/api/v1/encounters/{name}")
 NameP = Annotated[str, Path(max_length=128, description="encounter name")]
@@ -90,7 +99,13 @@ def belief_at(
     return {"seq": ev.seq, "t": ev.t, "snapshot": ev.payload}
 
 
-@router.get("/decisions", summary="Proposals, approvals, UAV commands, operator actions, advice and status changes")
+@router.get(
+    "/decisions",
+    summary="Proposals, approvals, UAV commands, operator actions, advice and status changes",
+    description="Oldest first, paged by `since_seq` / `next_seq` (a page is complete when `events` is empty). "
+    "The server moves the UAV's home to the boat every few seconds: those `uav_command` records of kind "
+    "`set_home` (most of an encounter's commands) are left out unless `include_set_home=true`.",
+)
 def decisions(
     name: NameP,
     request: Request,
@@ -100,21 +115,27 @@ def decisions(
     limit: LimitQ = 500,
     t_from: TFromQ = None,
     t_to: TToQ = None,
+    include_set_home: Annotated[
+        bool, Query(description="also the uav_command records of kind set_home (home follows the boat)")
+    ] = False,
 ) -> dict[str, Any]:
     _encounter(request, name)
     _types(type, DECISION_TYPES, "decision types")
+    store = request.app.state.runtime.store
     wanted = list(type or DECISION_TYPES)
-    evs, cursor = scan(
-        request.app.state.runtime.store,
-        encounter=name,
-        types=wanted,
-        since_seq=since_seq,
-        limit=limit,
-        t_from=t_from,
-        t_to=t_to,
-        bbox=None,
-    )
-    return {"events": rows(evs), "next_seq": cursor}
+    out: list[Any] = []
+    cursor = since_seq
+    while len(out) < limit:  # pages without the home updates, full unless the log is read to its end
+        page = store.query(encounter=name, types=wanted, since_seq=cursor, limit=limit, t_from=t_from, t_to=t_to)
+        for ev in page:
+            cursor = ev.seq
+            if include_set_home or not is_home_update(ev):
+                out.append(ev)
+                if len(out) == limit:
+                    break
+        if len(page) < limit:
+            break
+    return {"events": rows(out), "next_seq": cursor}
 
 
 @router.get(
