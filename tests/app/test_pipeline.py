@@ -153,7 +153,12 @@ def test_restart_logs_the_emissions_of_inputs_a_crash_left_undispatched(tmp_path
     assert _counts(rt2) == [(3, ticks[2]), (6, ticks[5])]  # the backlog's count, logged now
     seen = [e.payload["n"] for e in rt2.store.query(types=["seen"])]
     assert seen == [3, 6]  # the downstream consumer's emission too, once
-    assert observed == [], "a rebuild never reaches the observers (the proposal desk commands the UAV)"
+    # a rebuild never reaches the observers (the proposal desk commands the UAV); the one live event is the mark
+    # of the resume, logged after it
+    assert observed == ["operator_action"]
+    marks = [e.payload for e in rt2.store.query(types=["operator_action"])]
+    # the events rebuilt: 7 ticks, 2 counts and 2 "seen", the backlog's logged during the rebuild
+    assert [(m["action"], m["detail"]["events"], m["detail"]["last_t"]) for m in marks] == [("server_resumed", 11, 6.0)]
     rt2.stop()
 
     rt3 = Runtime(settings, [Counter(), Watcher()], clock=ManualClock(), encounter="e", ticks=False)

@@ -88,3 +88,62 @@ def test_replay_of_unknown_encounter_is_a_one_line_error(tmp_path: Path) -> None
     )
     assert res.returncode == 2
     assert res.stderr.strip().count("\n") == 0 and "no stored encounter" in res.stderr
+
+
+def _key(e: dict[str, object], dt: float) -> tuple[str, float]:
+    return str(e["type"]), round(float(e["t"]) - dt, 3)  # type: ignore[arg-type]
+
+
+def test_a_replay_killed_and_restarted_on_its_encounter_goes_on_where_it_stopped(
+    shared_data: Path, tmp_path: Path
+) -> None:
+    """A walkthrough resumed a killed demo with --encounter: the trace started again from its beginning, event time
+    went 5024 s backwards and two boat tracks interleaved in one encounter."""
+    trace_dir = shared_data / "traces" / "engineered-whale-2023-11"
+    data = tmp_path / "data"
+    res = subprocess.run(
+        [str(BIN), "import-trace", str(trace_dir), "--name", PREFIX, "--data-dir", str(data)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert res.returncode == 0, res.stderr
+    args = [f"trace:{PREFIX}", "--speed", "200", "--encounter", "rp"]
+    server = ServerProcess(data, command="replay", args=args)
+    server.start()
+    try:
+        source = _all(server, f"trace:{PREFIX}")
+        kinds = {e["type"] for e in source}
+
+        def inputs() -> list[dict[str, object]]:
+            return [e for e in _all(server, "rp") if e["type"] in kinds]
+
+        deadline = time.monotonic() + 60
+        while len(inputs()) < 60 and time.monotonic() < deadline:
+            time.sleep(0.2)
+        server.kill()
+        server.start()
+        first = len([e for e in source if e["type"] in kinds])
+        deadline = time.monotonic() + 60
+        while len(inputs()) < 160 and time.monotonic() < deadline:
+            time.sleep(0.2)
+        fed = inputs()
+        events = _all(server, "rp")
+    finally:
+        server.stop()
+    assert len(fed) >= 160 and first > len(fed), "the replay went on after the restart (and had not finished)"
+    times = [float(e["t"]) for e in fed]  # type: ignore[arg-type]
+    assert all(b >= a for a, b in itertools.pairwise(times)), "the inputs' event time never runs backwards"
+    actions = [(i, e["payload"]) for i, e in enumerate(events) if e["type"] == "operator_action"]
+    starts = [(i, p["detail"]) for i, p in actions if p["action"] == "replay_started"]  # type: ignore[index,call-overload]
+    assert [d["resumed"] for _, d in starts] == [False, True]
+    assert [p["action"] for _, p in actions if p["action"] == "server_resumed"] == ["server_resumed"]  # type: ignore[index,call-overload]
+    # each run maps source time onto event time by its own constant shift; together they feed the source's
+    # events in order, each once, with none left out at the restart
+    keys = []
+    for i, e in enumerate(events):
+        if e["type"] in kinds:
+            d = starts[1][1] if i > starts[1][0] else starts[0][1]
+            keys.append(_key(e, float(d["t"]) - float(d["source_t"])))
+    src = [_key(e, 0.0) for e in source if e["type"] in kinds]
+    assert keys == src[: len(keys)]

@@ -40,11 +40,19 @@ def shift_times(obj: Any, dt: float) -> Any:
 class ReplaySource:
     """Feeds stored input events into a runtime at `speed` x real time on a background thread."""
 
-    def __init__(self, runtime: Any, events: Iterable[StoredEvent], clock: ReplayClock, t_first: float) -> None:
+    def __init__(
+        self,
+        runtime: Any,
+        events: Iterable[StoredEvent],
+        clock: ReplayClock,
+        t_first: float,
+        anchor_t: float | None = None,
+    ) -> None:
+        """Source time `t_first` becomes event time `anchor_t` (default: the clock's start)."""
         self.runtime = runtime
         self.events = events
         self.clock = clock
-        self.dt = clock.t0 - t_first
+        self.dt = (clock.t0 if anchor_t is None else anchor_t) - t_first
         self.fed = 0
         self.done = threading.Event()
         self._stop = threading.Event()

@@ -30,7 +30,7 @@ from rendezvous.app.live_view import LiveView
 from rendezvous.app.pipeline import Pipeline
 from rendezvous.app.pipeline_types import Consumer, StoredEvent
 from rendezvous.app.settings import core_params
-from rendezvous.contracts.events import AcousticAoaBatch, VhfAoa, VhfPulse
+from rendezvous.contracts.events import AcousticAoaBatch, OperatorAction, VhfAoa, VhfPulse
 
 log = logging.getLogger(__name__)
 #: What a JSON sensor input (an HTTP body or a UDP datagram) parses to.
@@ -101,14 +101,28 @@ class Runtime:
     # ------------------------------------------------------------ life cycle
 
     def start(self) -> None:
-        """Rebuild state from the log, then start dispatching and clock ticks."""
-        self.rebuild()
+        """Rebuild state from the log, then start dispatching and clock ticks. An encounter resumed after a stop or
+        a crash is marked in its log (an `operator_action` "server_resumed" by system, with the events rebuilt and
+        the time of the last), so the science team sees the outage, not only a gap."""
+        last_t = self.last_t
+        n = self.rebuild()
         self.pipeline.publish = self.hub.publish_threadsafe
         self.store.set_listener(self._on_commit)
         self._spawn(self._dispatch_loop, "dispatcher")
         if self.ticks:
             self._spawn(self._tick_loop, "clock-ticks")
         self.ready = True
+        if n:
+            detail = {"events": n, "last_t": last_t}
+            self.ingest_blocking(
+                OperatorAction(t=self.clock.now(), role="system", action="server_resumed", detail=detail)
+            )
+
+    @property
+    def last_t(self) -> float | None:
+        """The time of this encounter's latest event (s), None while it has none."""
+        info = next((e for e in self.store.list_encounters() if e["name"] == self.encounter), None)
+        return None if info is None or info["t_max"] is None else float(info["t_max"])
 
     def _spawn(self, fn: Any, name: str) -> None:
         th = threading.Thread(target=fn, name=name, daemon=True)

@@ -2,7 +2,10 @@
 
 It imports the configured shared trace (engineered-whale trace0 by default) once,
 then replays it into a fresh demo encounter, starting shortly before the first
-bearing so a newcomer sees the boat and bearing fans move within seconds.
+bearing so a newcomer sees the boat and bearing fans move within seconds. With
+`--encounter` naming an earlier demo encounter, the replay goes on where it
+stopped (event time from its last event, the trace from where it had got to;
+the simulated UAV starts again on the boat's deck there).
 Unless the config sets an operating area, the demo's is a circle around the
 trace's boat track grown by AREA_MARGIN_M (the check point enforces it, the
 console draws it), so the simulated UAV can fly anywhere near the encounter.
@@ -23,8 +26,8 @@ from typing import Any
 from rendezvous.adapters.store import EventStore
 from rendezvous.app.replay import ReplayClock
 from rendezvous.commands.import_trace import import_trace
-from rendezvous.commands.replay import start_replay
-from rendezvous.commands.serve import add_server_arguments, serve, settings_from_args
+from rendezvous.commands.replay import resume_point, start_replay
+from rendezvous.commands.serve import REPLAYED_ENCOUNTER_HELP, add_server_arguments, serve, settings_from_args
 from rendezvous.core.geo import lon_delta_deg
 from rendezvous.errors import InputError
 
@@ -36,7 +39,7 @@ AREA_MARGIN_M = 4000.0
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    add_server_arguments(p)
+    add_server_arguments(p, REPLAYED_ENCOUNTER_HELP)
     p.add_argument("--trace-dir", type=Path, help="trace folder (default: the shared engineered-whale traces)")
     p.add_argument("--name", dest="prefix", help="trace prefix (default 2023-11-21_trace0)")
     p.add_argument("--speed", type=float, help="replay speed, trace seconds per wall second (default from config)")
@@ -131,8 +134,9 @@ def _die_with_parent() -> None:
         pass
 
 
-def prepare(settings: Any) -> tuple[str, float, tuple[float, float] | None]:
-    """Import the demo trace if needed; returns its encounter, the replay start offset and the first boat fix.
+def prepare(settings: Any, encounter: str) -> tuple[str, float, tuple[float, float] | None, tuple[float, float] | None]:
+    """Import the demo trace if needed; returns its encounter, the replay start offset, the boat's first fix of
+    the replay (where the simulated UAV starts) and, for an `encounter` to be resumed, its `resume_point`.
 
     Sets the demo operating area (see the module docstring) when the settings have none."""
     demo = settings.demo
@@ -145,14 +149,15 @@ def prepare(settings: Any) -> tuple[str, float, tuple[float, float] | None]:
             print(f"imported {n} events of {demo.prefix} from {trace_dir}", flush=True)
         skip = first_bearing_offset(store, source)
         t0 = store.query(encounter=source, limit=1)[0].t
-        home = first_boat_fix(store, source, t0 + skip)
+        resume = resume_point(store, encounter, source)
+        home = first_boat_fix(store, source, t0 + skip if resume is None else resume[1])
         safety = settings.safety
         area = boat_area(store, source)
         if area is not None and safety.area_centre_lat is None and not safety.area_polygon:
             safety.area_centre_lat, safety.area_centre_lon, safety.area_radius_m = area
     finally:
         store.close()
-    return source, skip, home
+    return source, skip, home, resume
 
 
 def run(args: argparse.Namespace) -> int:
@@ -164,7 +169,8 @@ def run(args: argparse.Namespace) -> int:
     if args.speed:
         extra["demo"]["speed"] = args.speed
     settings = settings_from_args(args, extra)
-    source, skip, home = prepare(settings)
+    name = args.encounter or f"demo-{time.strftime('%Y%m%dT%H%M%S', time.gmtime())}"
+    source, skip, home, resume = prepare(settings, name)
     speed = float(settings.demo.speed)
     # Proposals expire in trace time, which runs `speed` times faster than the crew's: keep >= 30 wall seconds.
     settings.planner.proposal_ttl_s = min(3600.0, max(settings.planner.proposal_ttl_s, 30.0 * speed))
@@ -173,9 +179,11 @@ def run(args: argparse.Namespace) -> int:
         vehicle, url = start_sim_vehicle(home, speed, Path(settings.server.data_dir), settings.planner.flight_time_s)
         settings.mavlink.url = url
         print(f"demo: simulated ArduCopter on the boat, MAVLink at {url}", flush=True)
-    clock = ReplayClock(time.time(), speed)
-    name = args.encounter or f"demo-{time.strftime('%Y%m%dT%H%M%S', time.gmtime())}"
-    print(f"demo: replaying {source} at {speed:g}x into encounter {name!r}", flush=True)
+    # Resumed, event time goes on from the encounter's last event and the trace from where it had got to.
+    clock = ReplayClock(time.time() if resume is None else resume[0], speed)
+    after_t = None if resume is None else resume[1]
+    how = "resuming" if resume is not None else "into"
+    print(f"demo: replaying {source} at {speed:g}x {how} encounter {name!r}", flush=True)
     try:
         return serve(
             settings,
@@ -184,7 +192,7 @@ def run(args: argparse.Namespace) -> int:
             clock=clock,
             encounter_kind="demo",
             ticks=False,
-            on_started=lambda rt: start_replay(rt, source, speed, skip, clock),
+            on_started=lambda rt: start_replay(rt, source, speed, skip, clock, after_t),
         )
     finally:
         if vehicle is not None:

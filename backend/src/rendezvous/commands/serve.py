@@ -25,7 +25,13 @@ NAME = "serve"
 HELP = "Run the console server: ingest, estimator, planner, UAV link, websocket and REST API."
 
 
-def add_server_arguments(p: argparse.ArgumentParser) -> None:
+LIVE_ENCOUNTER_HELP = "encounter name (default: live-<UTC date>, resumed after a restart)"
+REPLAYED_ENCOUNTER_HELP = (
+    "encounter name (default: a new one at each start); an existing one is resumed where its replay stopped"
+)
+
+
+def add_server_arguments(p: argparse.ArgumentParser, encounter_help: str = LIVE_ENCOUNTER_HELP) -> None:
     """Flags shared by serve, demo and replay (contracts.md)."""
     p.add_argument("--host", help="bind address (default 127.0.0.1; the boat LAN must be chosen explicitly)")
     p.add_argument("--port", type=int, help="HTTP port (default 8000)")
@@ -33,7 +39,7 @@ def add_server_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--config", type=Path, help="site TOML file (see config/default.toml)")
     p.add_argument("--acoustic-udp-port", type=int, help="UDP port for acoustic AOA batches (default 5010, 0 = off)")
     p.add_argument("--mavlink", help="pymavlink URL of the UAV (udpin:0.0.0.0:14550, tcp:host:port, serial device)")
-    p.add_argument("--encounter", help="encounter name (default: live-<UTC date>, resumed after a restart)")
+    p.add_argument("--encounter", help=encounter_help)
     p.add_argument("--seed", type=int, default=0, help="seed of the estimator and planner (default 0)")
 
 
