@@ -40,6 +40,16 @@ def _text(x: Any, limit: int = 120) -> str:
     return str(x)[:limit] if x is not None else ""
 
 
+def _proposal(p: dict[str, Any]) -> str:
+    """'plan-00011 takeoff → g3#1: <reason>': the id its resolution mark names too, the action, the whale group
+    and candidate it goes to (none for a return), the proposal it supersedes."""
+    group = p.get("group_id")
+    cand = f"#{p.get('candidate')}" if group and p.get("candidate") is not None else ""
+    target = f" → {_text(group, 64)}{cand}" if group else ""
+    revises = f" (supersedes {_text(p.get('supersedes'), 64)})" if p.get("supersedes") else ""
+    return f"{_text(p.get('id'), 64)} {p.get('action')}{target}{revises}: {_text(p.get('reason'), 80)}"
+
+
 def _label(ev: StoredEvent) -> tuple[str, str | None] | None:
     """(label, belief id) of one event, or None when it is not worth a mark."""
     p = ev.payload
@@ -48,10 +58,12 @@ def _label(ev: StoredEvent) -> tuple[str, str | None] | None:
         move = f"{prev} → {p.get('status')}" if p.get("event") == "changed" else f"{p.get('event')} ({p.get('status')})"
         return f"{p.get('id')}: {move} · {_text(p.get('reason'), 60)}", _text(p.get("id"), 64) or None
     if ev.type == "proposal":
-        return f"proposal {p.get('action')} ({p.get('kind')}) · {_text(p.get('reason'), 80)}", p.get("group_id")
+        return _proposal(p), p.get("group_id")
     if ev.type == "proposal_resolution":
-        by = f" by {p.get('resolved_by')}" if p.get("resolved_by") else ""
-        return f"proposal {p.get('id')} {p.get('status')}{by}", None
+        by = p.get("resolved_by")
+        by_text = f" by {by}" if by and by != "system" else ""  # the system only withdraws, and says why
+        note = f": {_text(p.get('note'), 80)}" if p.get("note") else ""
+        return f"{_text(p.get('id'), 64)} {p.get('status')}{by_text}{note}", None
     if ev.type == "uav_command":
         if p.get("stage") not in _COMMAND_SHOWN or p.get("kind") == "set_home":
             return None  # home updates follow the boat every few seconds: not a decision
