@@ -29,11 +29,11 @@ def _assert_local(html: str) -> list[str]:
     """Every src/href of the page, each a path on this server (no scheme, no host)."""
     refs = ATTR.findall(html)
     assert "http://" not in html and "https://" not in html, html
-    assert all(r.startswith("/") and not r.startswith("//") or r.startswith("data:") for r in refs), refs
+    assert all((r.startswith("/") and not r.startswith("//")) or r.startswith("data:") for r in refs), refs
     return refs
 
 
-@pytest.mark.skipif(not BUILT, reason="frontend/dist/swagger not built: run `make setup` (cd frontend && npm run build)")
+@pytest.mark.skipif(not BUILT, reason="frontend/dist/swagger not built: run `make setup` (cd frontend; npm run build)")
 def test_docs_page_loads_only_local_assets(tmp_path: Path) -> None:
     with _client(tmp_path, FRONTEND_DIST) as c:
         page = c.get("/docs")
@@ -42,6 +42,7 @@ def test_docs_page_loads_only_local_assets(tmp_path: Path) -> None:
         assert "/docs/assets/swagger-ui-bundle.js" in refs and "/docs/assets/swagger-ui.css" in refs
         assert '"validatorUrl": null' in page.text  # no badge image from the online validator
         assert "url: '/openapi.json'" in page.text
+        assert "/favicon.svg" in refs
         for ref in refs:
             got = c.get(ref)
             assert got.status_code == 200 and len(got.content) > 100, ref
