@@ -18,7 +18,7 @@ $(STAMP): backend/pyproject.toml backend/constraints.txt
 	touch $(STAMP)
 
 $(FRONT_STAMP): $(STAMP) $(shell find frontend -path frontend/node_modules -prune -o -path frontend/dist -prune -o -type f -print 2>/dev/null)
-	cd frontend && npm ci --no-audit --no-fund --loglevel=error && npm run build
+	cd frontend && SCARF_ANALYTICS=false npm ci --no-audit --no-fund --loglevel=error && npm run build
 	touch $(FRONT_STAMP)
 
 run: setup

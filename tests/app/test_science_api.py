@@ -162,6 +162,13 @@ def test_unknown_type_filters_are_refused_naming_the_allowed_ones(client: Any) -
     assert client.get("/api/v1/encounters/enc/decisions", params={"type": "boat_fix"}).status_code == 422
     ok = client.get("/api/v1/encounters/enc/decisions", params={"type": ["belief_status", "maneuver_advice"]})
     assert ok.status_code == 200 and {e["type"] for e in ok.json()["events"]} == {"belief_status", "maneuver_advice"}
+    # the walkthrough's other two: the events list and the proposals list took unknown values as empty 200s
+    r = client.get("/api/v1/events", params={"type": ["boat_fix", "bogus"]})
+    assert r.status_code == 422 and "event types are" in r.json()["detail"] and "bogus" in r.json()["detail"]
+    assert client.get("/api/v1/events", params={"type": "boat_fix"}).status_code == 200
+    r = client.get("/api/v1/proposals", params={"status": "bogus"})
+    assert r.status_code == 422 and "proposal statuses are" in r.json()["detail"] and "withdrawn" in r.json()["detail"]
+    assert client.get("/api/v1/proposals", params={"status": "withdrawn"}).status_code == 200
 
 
 def test_every_type_in_the_log_is_a_known_type(client: Any) -> None:

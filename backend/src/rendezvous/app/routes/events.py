@@ -11,7 +11,7 @@ from fastapi import APIRouter, HTTPException, Query, Request
 
 from rendezvous.app.auth import ReadRole
 from rendezvous.app.pipeline_types import StoredEvent
-from rendezvous.app.science import in_bbox, parse_bbox
+from rendezvous.app.science import EVENT_TYPES, check_types, in_bbox, parse_bbox
 from rendezvous.contracts.api import EventsPage
 
 router = APIRouter()
@@ -32,6 +32,14 @@ BBoxQ = Annotated[
         description="minlon,minlat,maxlon,maxlat (degrees): events located inside; minlon > maxlon crosses 180 deg",
     ),
 ]
+
+
+def known_or_422(types: list[str] | None, allowed: tuple[str, ...] = EVENT_TYPES, what: str = "event types") -> None:
+    """422 naming the allowed values when a type filter holds an unknown one."""
+    try:
+        check_types(types or (), allowed, what)
+    except ValueError as err:
+        raise HTTPException(422, str(err)) from err
 
 
 def scan(
@@ -118,6 +126,7 @@ def list_events(
     t_to: TToQ = None,
     bbox: BBoxQ = None,
 ) -> dict[str, Any]:
+    known_or_422(type)
     evs, cursor = scan(
         request.app.state.runtime.store,
         encounter=encounter,

@@ -9,6 +9,8 @@ from starlette.concurrency import run_in_threadpool
 
 from rendezvous.app.auth import OperatorRole, ReadRole
 from rendezvous.app.proposal_desk import ProposalError
+from rendezvous.app.routes.events import known_or_422
+from rendezvous.app.science import PROPOSAL_STATUSES
 from rendezvous.contracts.api import ProposalDecision
 
 router = APIRouter()
@@ -18,6 +20,8 @@ router = APIRouter()
 async def list_proposals(
     request: Request, role: ReadRole, status: Annotated[str | None, Query(pattern=r"^[a-z_]{1,20}$")] = None
 ) -> dict[str, Any]:
+    if status is not None:
+        known_or_422([status], PROPOSAL_STATUSES, "proposal statuses")
     props = list(request.app.state.runtime.view.proposals.values())
     return {"proposals": [p for p in props if status is None or p.get("status") == status]}
 

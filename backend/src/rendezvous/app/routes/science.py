@@ -10,11 +10,9 @@ from fastapi.responses import Response
 
 from rendezvous.app.auth import ReadRole
 from rendezvous.app.replay_timeline import MARK_TYPES, snapshot_times, timeline
-from rendezvous.app.routes.events import BBoxQ, LimitQ, SinceQ, TFromQ, TToQ, TypeQ, rows, scan
+from rendezvous.app.routes.events import BBoxQ, LimitQ, SinceQ, TFromQ, TToQ, TypeQ, known_or_422, rows, scan
 from rendezvous.app.science import (
     DECISION_TYPES,
-    EVENT_TYPES,
-    check_types,
     is_home_update,
     to_csv,
     to_geojson,
@@ -32,14 +30,6 @@ def _encounter(request: Request, name: str) -> dict[str, Any]:
         if enc["name"] == name:
             return dict(enc)
     raise HTTPException(404, f"no encounter named {name!r}")
-
-
-def _types(types: list[str] | None, allowed: tuple[str, ...] = EVENT_TYPES, what: str = "event types") -> None:
-    """422 naming the allowed values when a type filter holds an unknown one."""
-    try:
-        check_types(types or (), allowed, what)
-    except ValueError as err:
-        raise HTTPException(422, str(err)) from err
 
 
 def _all(request: Request, name: str, types: list[str], t_from: float | None, t_to: float | None) -> list[Any]:
@@ -120,7 +110,7 @@ def decisions(
     ] = False,
 ) -> dict[str, Any]:
     _encounter(request, name)
-    _types(type, DECISION_TYPES, "decision types")
+    known_or_422(type, DECISION_TYPES, "decision types")
     store = request.app.state.runtime.store
     wanted = list(type or DECISION_TYPES)
     out: list[Any] = []
@@ -183,7 +173,7 @@ def export(
     _encounter(request, name)
     if not type:
         raise HTTPException(422, "give one or more event types (type=...), e.g. type=boat_fix")
-    _types(type)
+    known_or_422(type)
     evs = _all(request, name, type, t_from, t_to)
     if format == "geojson":
         return Response(json.dumps(to_geojson(evs)), media_type="application/geo+json")
