@@ -4,7 +4,7 @@ import { addEvents, countUpTo, emptyRecording, frameAt, proposalsAt, uavAt } fro
 import { Playback } from "../src/replay/player";
 import { nearestBelief } from "../src/replay/pick";
 import { parseReplayHash, replayHash } from "../src/replay/route";
-import { marksOf, nearestMark, parseTimeline, rowOf, rows, snapshotAt, tOf, xOf } from "../src/replay/timeline_model";
+import { marksNear, marksOf, nearestMark, parseTimeline, rowOf, rows, snapshotAt, tOf, xOf } from "../src/replay/timeline_model";
 import { changedSettings, parseCatalogue } from "../src/replay/whatif_panel";
 import { parseRun, whatIfTitle } from "../src/replay/whatif_runner";
 import { parseBeliefs } from "../src/state/parse";
@@ -111,6 +111,13 @@ describe("replay timeline", () => {
     assert.equal(tOf(-5, 0, 100, 400), 0);
     assert.equal(nearestMark(tl.marks, "b2", 121, 0, 100, 400, 5)?.seq, 3);
     assert.equal(nearestMark(tl.marks, "b2", 140, 0, 100, 400, 5), null);
+    // every mark a tap reaches, nearest first: the choice offered when they sit a few px apart
+    const close = [{ t: 50, seq: 1, kind: "proposal", belief: null, label: "p" },
+      { t: 51, seq: 2, kind: "resolution", belief: null, label: "a" },
+      { t: 49.5, seq: 3, kind: "command", belief: null, label: "c" },
+      { t: 60, seq: 4, kind: "command", belief: null, label: "far" }];
+    assert.deepEqual(marksNear(close, "decisions", 200, 0, 100, 400, 6).map((m) => m.seq), [1, 3, 2]);
+    assert.deepEqual(marksNear(close, "b2", 200, 0, 100, 400, 6), []);
     assert.deepEqual(marksOf(tl.marks, "b1").map((m) => m.seq), [2, 5]);
   });
 

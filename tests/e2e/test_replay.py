@@ -124,11 +124,13 @@ def test_replay_scrubber_shows_what_the_live_view_showed(
     mark = page.locator("[data-testid=timeline-mark][data-kind=status]").first
     mark_t = float(mark.get_attribute("data-t") or "nan")
     mark.click()
+    info = page.get_by_test_id("timeline-info")
+    if info.get_attribute("data-choices"):  # other marks within a fingertip of it: the line offers them all
+        page.locator(f"[data-testid=timeline-choice][data-seq='{mark.get_attribute('data-seq')}']").click()
     page.wait_for_function(
         "(t) => Number(document.querySelector('[data-testid=replay-time]').dataset.t) === t", arg=mark_t
     )
     # ... and says on screen what it was (a tablet has no hover to show the mark's title)
-    info = page.get_by_test_id("timeline-info")
     assert info.is_visible() and (mark.get_attribute("aria-label") or "?") in info.inner_text()
 
     # Play at 60x: time moves forward, pause stops it.

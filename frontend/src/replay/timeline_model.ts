@@ -107,6 +107,14 @@ export function nearestMark(marks: readonly Mark[], row: string | null, x: numbe
   return best;
 }
 
+/** Every mark within tolPx of x in one row, nearest first (a tap among marks drawn a few px apart). */
+export function marksNear(marks: readonly Mark[], row: string | null, x: number, t0: number, t1: number,
+  width: number, tolPx: number): Mark[] {
+  const near = marks.filter((m) => (row === null || rowOf(m) === row) && Math.abs(xOf(m.t, t0, t1, width) - x) <= tolPx);
+  return near.sort((a, b) => Math.abs(xOf(a.t, t0, t1, width) - x) - Math.abs(xOf(b.t, t0, t1, width) - x)
+    || a.t - b.t || a.seq - b.seq);
+}
+
 /** Marks that mention a belief (its status changes, proposals and advice about it). */
 export function marksOf(marks: readonly Mark[], belief: string): Mark[] {
   return marks.filter((m) => m.belief === belief);

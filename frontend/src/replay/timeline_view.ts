@@ -1,14 +1,25 @@
 /**
  * The replay timeline: one row for decisions (proposals, resolutions, commands, operator actions, advice), one per
  * whale group (its span and status changes), the same again for a what-if run; a cursor at the replay time.
- * Tap a mark (or the track within 22 px of one) -> seek to it and show what it was above the rows; tap the track
- * elsewhere -> seek there; hover a mark -> its group is ringed on the maps.
+ * Tap a mark (or the track within 22 px of one) -> seek to it and show what it was above the rows; when the tap
+ * reaches several marks drawn within CLUSTER_PX of each other, the line lists them to choose from; tap the track
+ * elsewhere -> seek there; hover a mark -> its group is ringed on the maps. The line goes once playback has moved
+ * away from the mark.
  * `highlight(id)` marks a group's row and marks (hovering the group on a map).
  */
 import { h, setAttrs } from "../ui/dom";
-import { type BeliefSpan, type Mark, nearestMark, rowOf, rows, tOf } from "./timeline_model";
+import { type BeliefSpan, type Mark, marksNear, nearestMark, rowOf, rows, tOf, xOf } from "./timeline_model";
 
 const SNAP_PX = 22;
+/** marks this close (px) to the one tapped are offered as a choice: a fingertip cannot tell them apart */
+const CLUSTER_PX = 12;
+const MAX_CHOICES = 8;
+/** the tapped mark's line goes when playback is this far (s, or 1 % of the span) from it */
+const STALE_S = 60;
+
+function clockText(t: number): string {
+  return new Date(t * 1000).toISOString().slice(11, 19);
+}
 
 export interface TimelineSource {
   source: "recorded" | "whatif";
@@ -34,6 +45,7 @@ export class TimelineView {
   private t0 = 0;
   private t1 = 1;
   private hl: string | null = null;
+  private pickedT: number | null = null;
 
   constructor(private readonly o: TimelineOptions) {
     this.cursor = h("div", { class: "tl-cursor", "data-testid": "timeline-cursor", "aria-hidden": "true" });
@@ -45,11 +57,28 @@ export class TimelineView {
 
   /** Seek to a mark and say on screen what it was (on a tablet there is no hover to read its title). */
   private pick(m: Mark): void {
-    const at = new Date(m.t * 1000).toISOString().slice(11, 19);
-    this.info.textContent = `${at} UTC · ${m.label || m.kind}`;
-    setAttrs(this.info, { "data-seq": String(m.seq) });
+    this.info.textContent = `${clockText(m.t)} UTC · ${m.label || m.kind}`;
+    setAttrs(this.info, { "data-seq": String(m.seq), "data-choices": "" });
     this.info.hidden = false;
+    this.pickedT = m.t;
     this.o.onSeek(m.t);
+  }
+
+  /** A tap that reaches several marks (a flight's proposal, approval and commands sit within a few px of each
+   * other on a long encounter): list them in the info line, one button each, instead of guessing. */
+  private tapped(near: Mark[], elsewhere: () => number): void {
+    if (near.length === 1) { this.pick(near[0]); return; }
+    if (near.length === 0) { this.o.onSeek(elsewhere()); return; }
+    const list = near.slice(0, MAX_CHOICES).sort((a, b) => a.t - b.t || a.seq - b.seq).map((m) => {
+      const b = h("button", { type: "button", class: "tl-choice", "data-testid": "timeline-choice",
+        "data-seq": String(m.seq), "data-kind": m.kind, title: m.label }, `${clockText(m.t)} · ${m.label || m.kind}`);
+      b.addEventListener("click", (e) => { e.stopPropagation(); this.pick(m); });
+      return b;
+    });
+    this.info.replaceChildren(h("span", {}, `${near.length} marks here, tap one:`), ...list);
+    setAttrs(this.info, { "data-seq": "", "data-choices": String(near.length) });
+    this.info.hidden = false;
+    this.pickedT = near[0].t;
   }
 
   set(t0: number, t1: number, sources: TimelineSource[]): void {
@@ -79,7 +108,11 @@ export class TimelineView {
         "data-t": String(m.t), "data-seq": String(m.seq), "data-kind": m.kind, "data-belief": m.belief ?? "",
         "data-source": src.source, "data-highlight": "false", title: m.label, "aria-label": m.label,
         style: `left:${pct(m.t, this.t0, this.t1)}` });
-      b.addEventListener("click", (e) => { e.stopPropagation(); this.pick(m); });
+      b.addEventListener("click", (e) => {
+        e.stopPropagation();
+        const w = track.getBoundingClientRect().width;
+        this.tapped(marksNear(src.marks, row, xOf(m.t, this.t0, this.t1, w), this.t0, this.t1, w, CLUSTER_PX), () => m.t);
+      });
       b.addEventListener("mouseenter", () => this.o.onHoverBelief(m.belief));
       b.addEventListener("mouseleave", () => this.o.onHoverBelief(null));
       track.append(b);
@@ -88,15 +121,21 @@ export class TimelineView {
     track.addEventListener("click", (e) => {
       const r = track.getBoundingClientRect();
       const x = e.clientX - r.left;
-      const near = nearestMark(src.marks, row, x, this.t0, this.t1, r.width, SNAP_PX);
-      if (near !== null) this.pick(near);
-      else this.o.onSeek(tOf(x, this.t0, this.t1, r.width));
+      const nearest = nearestMark(src.marks, row, x, this.t0, this.t1, r.width, SNAP_PX);
+      const near = nearest === null ? [] : marksNear(src.marks, row, xOf(nearest.t, this.t0, this.t1, r.width),
+        this.t0, this.t1, r.width, CLUSTER_PX);
+      this.tapped(near, () => tOf(x, this.t0, this.t1, r.width));
     });
     return h("div", { class: "tl-row", "data-row": row, "data-source": src.source, "data-highlight": "false" },
       label, track);
   }
 
   setTime(t: number): void {
+    // the line speaks of the tapped mark: once playback has moved well away from it, it goes
+    if (this.pickedT !== null && Math.abs(t - this.pickedT) > Math.max(STALE_S, (this.t1 - this.t0) * 0.01)) {
+      this.info.hidden = true;
+      this.pickedT = null;
+    }
     this.cursor.style.left = `calc(var(--tl-label) + (100% - var(--tl-label)) * ${
       parseFloat(pct(t, this.t0, this.t1)) / 100})`;
   }
