@@ -87,6 +87,7 @@ export class StatusBar {
     const retry = state === "reconnecting" || state === "offline" ? ` (try ${attempt})` : "";
     setAttrs(this.link, { "data-next-retry-ms": nextRetryMs === null ? "" : String(nextRetryMs) });
     setText(this.linkText, LINK_TEXT[state] + retry);
+    setAttrs(this.link, { title: LINK_TEXT[state] + retry });
   }
 
   setData(state: ConsoleState, stale: Staleness): void {
