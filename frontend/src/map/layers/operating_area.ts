@@ -1,7 +1,8 @@
 /**
  * The UAV operating area the check point enforces (state/operating_area.ts): the circle and/or the polygon as a
  * thick dashed outline (no fill: the map underneath stays readable). A circle is labelled at its edge nearest the
- * boat, with the boat's distance to it (the limit that matters first); a polygon at its northernmost vertex.
+ * boat, with the boat's distance to it (the limit that matters first), the text running inwards from an east or
+ * west edge; a polygon at its northernmost vertex.
  * Colour: CSS --map-area (theme.css, high contrast too).
  */
 import L from "leaflet";
@@ -43,6 +44,7 @@ export class OperatingAreaLayer implements MapLayer {
     const style: L.PolylineOptions = { renderer: this.renderers.grid, interactive: false, color, weight: 3,
       opacity: 0.9, dashArray: "14 6 3 6", fill: false };
     let at: [number, number] | null = null;
+    let side: "west" | "east" | "" = "";
     let text = "UAV operating area";
     if (area.circle) {
       const c = area.circle;
@@ -50,6 +52,8 @@ export class OperatingAreaLayer implements MapLayer {
       const d = boat === null ? 0 : distanceM(c.lat, c.lon, boat.lat, boat.lon);
       const towards = boat === null || d < 1 ? 0 : initialBearing(c.lat, c.lon, boat.lat, boat.lon);
       at = destination(c.lat, c.lon, towards, c.radius_m);
+      // the text runs from the edge into the circle, not half outside it (where the map's edge often cuts it)
+      side = towards > 200 && towards < 340 ? "west" : towards > 20 && towards < 160 ? "east" : "";
       text += boat === null ? ` (r ${formatDistance(c.radius_m)})`
         : ` · edge ${formatDistance(Math.max(0, c.radius_m - d))} from the boat`;
     }
@@ -59,7 +63,8 @@ export class OperatingAreaLayer implements MapLayer {
     }
     if (at !== null) {
       L.marker(ctx.ll(...at), { interactive: false, keyboard: false, icon: L.divIcon({ className: "area-label",
-        iconSize: undefined, html: `<span data-testid="area-label">${text}</span>` }) }).addTo(this.layer);
+        iconSize: undefined, html: `<span data-testid="area-label" class="${side ? `on-${side}` : ""}">${text}</span>` }) })
+        .addTo(this.layer);
     }
   }
 
