@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 from typing import Any
 
@@ -170,11 +171,13 @@ def _airborne(
     mode: Any = lambda t: "GUIDED",
     drift_mps: float = 0.0,
     remaining: Any = lambda t: 550.0,
+    params: PlannerParams = PARAMS,
+    resolutions: dict[float, dict[str, Any]] | None = None,
 ) -> list[dict[str, Any]]:
     """The UAV in the air (at uav_at(t), ENU m; the boat at the origin) while g1 is surfaced 630 m out (its
     candidates drifting north at drift_mps); a command is fed right after the planner's decision of its tick.
     Returns the proposals of 1000-1400 s."""
-    pipe = Pipeline(MemoryLog(), [PlannerConsumer(PARAMS, seed=0)])
+    pipe = Pipeline(MemoryLog(), [PlannerConsumer(params, seed=0)])
     lon, lat = _ll(0.0, 0.0)
     props: list[dict[str, Any]] = []
     for k in range(41):
@@ -189,6 +192,8 @@ def _airborne(
         evs += pipe.submit("belief_snapshot", t, snap)
         if t in commands:
             evs += pipe.submit("uav_command", t, commands[t])
+        if resolutions and t in resolutions:
+            evs += pipe.submit("proposal_resolution", t, resolutions[t])
         props += [e.payload for e in evs if e.type == "proposal"]
     return props
 
@@ -287,3 +292,19 @@ def test_after_an_operators_takeoff_the_planner_proposes_a_target() -> None:
             evs += pipe.submit("uav_command", t, _command(t, "takeoff", None, alt_m=30.0))
         out += [e.payload for e in evs if e.type == "proposal"]
     assert [p["kind"] for p in out][:2] == ["takeoff", "target"], [(p["kind"], p["created_t"]) for p in out]
+
+
+def test_a_withdrawn_proposal_no_longer_holds_the_planner_back() -> None:
+    """An e2e run: the operator's RTL withdrew the pending go-to (TTL 300 s in the demo); after the operator's STOP
+    the planner, still counting that go-to as awaiting an answer, proposed nothing for 130 s."""
+    long_ttl = dataclasses.replace(PARAMS, proposal_ttl_s=300.0)
+    cmds = {1010.0: _command(1010.0, "rtl", None), 1100.0: _command(1100.0, "stop", None)}
+
+    def mode(t: float) -> str:
+        return "RTL" if 1010.0 <= t < 1100.0 else "BRAKE" if t >= 1100.0 else "GUIDED"
+
+    quiet = _airborne(cmds, mode=mode, params=long_ttl)
+    assert [x[0] for x in _targets(quiet)] == [1000.0, 1300.0], "the unanswered go-to holds them back to its expiry"
+    withdrawn = {1010.0: {"id": "plan-00001", "status": "withdrawn", "resolved_by": "system", "t": 1010.0}}
+    later = [x for x in _targets(_airborne(cmds, mode=mode, params=long_ttl, resolutions=withdrawn)) if x[0] > 1000.0]
+    assert later and 1100.0 <= later[0][0] <= 1120.0, later

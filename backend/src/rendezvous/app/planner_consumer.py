@@ -87,6 +87,7 @@ class PlannerConsumer:
         self.vehicle_returning = False
         self.held = False  # the current target is an operator's, kept until loitered
         self.last: Proposal | None = None
+        self.last_withdrawn = False  # the proposal desk withdrew `last` (moot): it no longer waits for an answer
         self.count = 0
 
     # ------------------------------------------------------------------ events
@@ -103,6 +104,10 @@ class PlannerConsumer:
             self.last_seen_t = event.t
         elif event.type == "uav_command":
             self._on_command(event.t, p)
+            return []
+        elif event.type == "proposal_resolution":
+            if self.last is not None and p.get("id") == self.last.id and p.get("status") == "withdrawn":
+                self.last_withdrawn = True
             return []
         elif event.type != "clock":
             return []
@@ -285,7 +290,7 @@ class PlannerConsumer:
         if (
             self.returning
             and st.uav.airborne
-            and (self.vehicle_returning or (self.last is not None and self.last.is_live(t)))
+            and (self.vehicle_returning or self._last_live(t))
         ):
             return []  # a return, once under way, is kept until the UAV is on the deck
         d = self._blind(st) or decide(st, self.params, self.rng, self.dive)
@@ -294,7 +299,7 @@ class PlannerConsumer:
         if kind is None:
             return []
         prop = self._proposal(st, d, kind)
-        self.last = prop
+        self.last, self.last_withdrawn = prop, False
         if kind == "return":
             self.returning = True
         elif d.target is not None and d.east is not None and d.north is not None:
@@ -302,6 +307,11 @@ class PlannerConsumer:
                 self.loitered_s = 0.0
             self.current = (d.target[0], d.east, d.north)
         return [Emission("proposal", t, prop.model_dump(mode="json"))]
+
+    def _last_live(self, t: float) -> bool:
+        """The last proposal still waits for an answer: not expired, not withdrawn. (A rejected one stays live to its
+        expiry, so the same advice is not offered again at once; an approved one is being flown.)"""
+        return self.last is not None and self.last.is_live(t) and not self.last_withdrawn
 
     def _blind(self, st: PlanningState) -> PlanDecision | None:
         """The decision when there is nothing to plan on, else None: the UAV grounded off the deck (it came down at
@@ -319,7 +329,7 @@ class PlannerConsumer:
 
     def _wanted_kind(self, st: PlanningState, d: PlanDecision) -> DecisionKind | None:
         """Which proposal (if any) the decision calls for, given what was already proposed."""
-        live = self.last is not None and self.last.is_live(st.t)
+        live = self._last_live(st.t)
         if d.action == "takeoff" and not st.uav.airborne and d.east is not None and d.north is not None:
             if live and self.last is not None and self.last.kind == "takeoff" and self.current is not None:
                 if math.hypot(self.current[1] - d.east, self.current[2] - d.north) <= SAME_TARGET_M:
@@ -426,7 +436,7 @@ class PlannerConsumer:
                 )
             )
         chosen_alt = next((a for a in alts if a.chosen), None)
-        prev = self.last.id if self.last is not None and self.last.is_live(st.t) else None
+        prev = self.last.id if self.last is not None and self._last_live(st.t) else None
         return Proposal(
             id=f"plan-{self.count:05d}",
             kind=kind,
