@@ -203,3 +203,15 @@ def test_a_stop_with_a_backlog_leaves_it_to_the_next_start(tmp_path: Path) -> No
     rt2.start()
     assert [n for n, _ in _counts(rt2)] == list(range(3, 301, 3))
     rt2.stop()
+
+
+def test_a_new_encounter_is_not_marked_resumed_by_events_logged_before_the_start(tmp_path: Path) -> None:
+    """A walkthrough's fresh demo logged "server_resumed" (events 2, last_t null): the simulated UAV's link, opened
+    before the runtime starts, had logged two telemetry records into the new encounter."""
+    settings = make_settings(tmp_path)
+    rt = Runtime(settings, [Counter()], clock=ManualClock(), encounter="fresh", ticks=False)
+    rt.store.append_async([("tick", 1.0, {})], "fresh").result()
+    rt.start()
+    assert rt.drain()
+    assert rt.store.query(types=["operator_action"]) == []
+    rt.stop()

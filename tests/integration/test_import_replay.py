@@ -65,6 +65,16 @@ def test_import_then_replay(shared_data: Path, tmp_path: Path) -> None:
             time.sleep(0.5)
             replayed = inputs()
         assert len(replayed) == len(source)
+        while time.monotonic() < deadline and not [
+            e
+            for e in _all(server, "rp")
+            if e["type"] == "operator_action" and e["payload"]["action"] == "replay_finished"
+        ]:  # type: ignore[index,call-overload]
+            time.sleep(0.2)
+        done = [e["payload"] for e in _all(server, "rp") if e["type"] == "operator_action"]
+        assert [(p["action"], p["detail"].get("fed")) for p in done if p["action"] == "replay_finished"] == [  # type: ignore[index,call-overload,union-attr]
+            ("replay_finished", len(source))
+        ], "the end of the recording is said in the log"
         dts = {round(float(r["t"]) - float(s["t"]), 6) for r, s in zip(replayed, source, strict=True)}  # type: ignore[arg-type]
         assert len(dts) == 1 and dts.pop() > 1e9, "one constant shift onto the live clock"
         for r, s in zip(replayed[:200], source[:200], strict=True):

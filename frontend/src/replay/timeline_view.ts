@@ -13,7 +13,7 @@ import { type BeliefSpan, type Mark, marksNear, nearestMark, rowOf, rows, tOf, x
 const SNAP_PX = 22;
 /** marks this close (px) to the one tapped are offered as a choice: a fingertip cannot tell them apart */
 const CLUSTER_PX = 12;
-const MAX_CHOICES = 8;
+const MAX_CHOICES = 60;
 /** the tapped mark's line goes when playback is this far (s, or 1 % of the span) from it */
 const STALE_S = 60;
 
@@ -75,7 +75,9 @@ export class TimelineView {
       b.addEventListener("click", (e) => { e.stopPropagation(); this.pick(m); });
       return b;
     });
-    this.info.replaceChildren(h("span", {}, `${near.length} marks here, tap one:`), ...list);
+    const more = near.length > MAX_CHOICES ? [h("span", { class: "muted" }, `(the ${MAX_CHOICES} nearest)`)] : [];
+    this.info.replaceChildren(h("span", {}, `${near.length} marks here, tap one:`), ...more,
+      h("div", { class: "tl-choices" }, ...list));
     setAttrs(this.info, { "data-seq": "", "data-choices": String(near.length) });
     this.info.hidden = false;
     this.pickedT = near[0].t;

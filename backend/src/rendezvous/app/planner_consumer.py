@@ -287,11 +287,7 @@ class PlannerConsumer:
         if st is None:
             return []
         self.last_decision_t, self.last_sig = t, sig
-        if (
-            self.returning
-            and st.uav.airborne
-            and (self.vehicle_returning or self._last_live(t))
-        ):
+        if self.returning and st.uav.airborne and (self.vehicle_returning or self._last_live(t)):
             return []  # a return, once under way, is kept until the UAV is on the deck
         d = self._blind(st) or decide(st, self.params, self.rng, self.dive)
         self.last_decision = d

@@ -8,12 +8,16 @@ clock when the replay started; the runtime's clock is a `ReplayClock` running
 
 from __future__ import annotations
 
+import logging
 import threading
 import time
 from collections.abc import Iterable
 from typing import Any
 
 from rendezvous.app.pipeline_types import StoredEvent
+from rendezvous.contracts.events import OperatorAction
+
+log = logging.getLogger(__name__)
 
 
 class ReplayClock:
@@ -81,5 +85,11 @@ class ReplaySource:
                 payload = shift_times(ev.payload, self.dt)
                 self.runtime.store.append_async([(ev.type, t_new, payload)], self.runtime.encounter, notify=True)
                 self.fed += 1
+            # the recording is over: said in the log (the console's data only grows stale), once per run
+            detail = {"fed": self.fed}
+            self.runtime.ingest_blocking(
+                OperatorAction(t=self.clock.now(), role="system", action="replay_finished", detail=detail)
+            )
+            log.warning("replay finished: %d events fed; the recording is over", self.fed)
         finally:
             self.done.set()

@@ -82,6 +82,8 @@ class Runtime:
         self.hub = Hub(self.view, self.health, hub_cfg.client_queue, hub_cfg.replay_buffer, self.clock.now)
         self.encounter = encounter or default_encounter(self.clock.now())
         self.store.ensure_encounter(self.encounter, encounter_kind, encounter_source)
+        # read before anything (a UAV link opened ahead of `start`) can log to a new encounter
+        self.resumed_from_t = self.last_t
         self.consumers = consumers
         self.derived_types: frozenset[str] = (
             frozenset().union(*(c.emits for c in consumers)) if consumers else frozenset()
@@ -101,10 +103,10 @@ class Runtime:
     # ------------------------------------------------------------ life cycle
 
     def start(self) -> None:
-        """Rebuild state from the log, then start dispatching and clock ticks. An encounter resumed after a stop or
-        a crash is marked in its log (an `operator_action` "server_resumed" by system, with the events rebuilt and
-        the time of the last), so the science team sees the outage, not only a gap."""
-        last_t = self.last_t
+        """Rebuild state from the log, then start dispatching and clock ticks. An encounter that held events when
+        this runtime was made (resumed after a stop or a crash) is marked in its log (an `operator_action`
+        "server_resumed" by system, with the events rebuilt and the time of the last before), so the science team
+        sees the outage, not only a gap."""
         n = self.rebuild()
         self.pipeline.publish = self.hub.publish_threadsafe
         self.store.set_listener(self._on_commit)
@@ -112,8 +114,8 @@ class Runtime:
         if self.ticks:
             self._spawn(self._tick_loop, "clock-ticks")
         self.ready = True
-        if n:
-            detail = {"events": n, "last_t": last_t}
+        if self.resumed_from_t is not None:
+            detail = {"events": n, "last_t": self.resumed_from_t}
             self.ingest_blocking(
                 OperatorAction(t=self.clock.now(), role="system", action="server_resumed", detail=detail)
             )

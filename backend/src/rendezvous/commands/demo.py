@@ -70,6 +70,12 @@ def first_boat_fix(store: EventStore, encounter: str, after_t: float) -> tuple[f
     return None
 
 
+def last_boat_fix(store: EventStore, encounter: str) -> tuple[float, float] | None:
+    """(lat, lon) of the encounter's last boat fix."""
+    last = store.query(encounter=encounter, types=["boat_fix"], limit=1, descending=True)
+    return (float(last[0].payload["lat"]), float(last[0].payload["lon"])) if last else None
+
+
 def boat_area(store: EventStore, encounter: str, margin_m: float = AREA_MARGIN_M) -> tuple[float, float, float] | None:
     """(lat, lon, radius_m): a circle about the centre of the boat fixes' bounding box through the farthest fix,
     grown by `margin_m` and rounded up to 500 m (flat earth, fine over tens of km). Longitudes are taken relative
@@ -151,6 +157,8 @@ def prepare(settings: Any, encounter: str) -> tuple[str, float, tuple[float, flo
         t0 = store.query(encounter=source, limit=1)[0].t
         resume = resume_point(store, encounter, source)
         home = first_boat_fix(store, source, t0 + skip if resume is None else resume[1])
+        if home is None:  # resumed after the recording had ended: the UAV starts where the boat was last
+            home = last_boat_fix(store, source)
         safety = settings.safety
         area = boat_area(store, source)
         if area is not None and safety.area_centre_lat is None and not safety.area_polygon:
