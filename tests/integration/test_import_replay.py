@@ -27,23 +27,23 @@ def _all(server: ServerProcess, encounter: str) -> list[dict[str, object]]:
             since = page["next_seq"]
 
 
+def _import(trace_dir: Path, data: Path) -> subprocess.CompletedProcess[str]:
+    """`rendezvous import-trace` of PREFIX from trace_dir into data."""
+    return subprocess.run(
+        [str(BIN), "import-trace", str(trace_dir), "--name", PREFIX, "--data-dir", str(data)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+
+
 def test_import_then_replay(shared_data: Path, tmp_path: Path) -> None:
     trace_dir = shared_data / "traces" / "engineered-whale-2023-11"
     data = tmp_path / "data"
-    res = subprocess.run(
-        [str(BIN), "import-trace", str(trace_dir), "--name", PREFIX, "--data-dir", str(data)],
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
+    res = _import(trace_dir, data)
     assert res.returncode == 0, res.stderr
     assert "imported" in res.stdout
-    again = subprocess.run(
-        [str(BIN), "import-trace", str(trace_dir), "--name", PREFIX, "--data-dir", str(data)],
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
+    again = _import(trace_dir, data)
     assert again.returncode == 2 and "already holds" in again.stderr and "Traceback" not in again.stderr
 
     server = ServerProcess(data, command="replay", args=[f"trace:{PREFIX}", "--speed", "1000", "--encounter", "rp"])
@@ -111,12 +111,7 @@ def test_a_replay_killed_and_restarted_on_its_encounter_goes_on_where_it_stopped
     went 5024 s backwards and two boat tracks interleaved in one encounter."""
     trace_dir = shared_data / "traces" / "engineered-whale-2023-11"
     data = tmp_path / "data"
-    res = subprocess.run(
-        [str(BIN), "import-trace", str(trace_dir), "--name", PREFIX, "--data-dir", str(data)],
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
+    res = _import(trace_dir, data)
     assert res.returncode == 0, res.stderr
     args = [f"trace:{PREFIX}", "--speed", "200", "--encounter", "rp"]
     server = ServerProcess(data, command="replay", args=args)

@@ -24,9 +24,8 @@ from pathlib import Path
 from typing import Any
 
 from rendezvous.adapters.store import EventStore
-from rendezvous.app.replay import ReplayClock
 from rendezvous.commands.import_trace import import_trace
-from rendezvous.commands.replay import resume_point, start_replay
+from rendezvous.commands.replay import replay_clock, resume_point, start_replay
 from rendezvous.commands.serve import REPLAYED_ENCOUNTER_HELP, add_server_arguments, serve, settings_from_args
 from rendezvous.core.geo import lon_delta_deg
 from rendezvous.errors import InputError
@@ -188,8 +187,7 @@ def run(args: argparse.Namespace) -> int:
         settings.mavlink.url = url
         print(f"demo: simulated ArduCopter on the boat, MAVLink at {url}", flush=True)
     # Resumed, event time goes on from the encounter's last event and the trace from where it had got to.
-    clock = ReplayClock(time.time() if resume is None else resume[0], speed)
-    after_t = None if resume is None else resume[1]
+    clock = replay_clock(speed, resume)
     how = "resuming" if resume is not None else "into"
     print(f"demo: replaying {source} at {speed:g}x {how} encounter {name!r}", flush=True)
     try:
@@ -200,7 +198,7 @@ def run(args: argparse.Namespace) -> int:
             clock=clock,
             encounter_kind="demo",
             ticks=False,
-            on_started=lambda rt: start_replay(rt, source, speed, skip, clock, after_t),
+            on_started=lambda rt: start_replay(rt, source, speed, skip, clock, resume),
         )
     finally:
         if vehicle is not None:

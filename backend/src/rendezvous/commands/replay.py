@@ -61,12 +61,24 @@ def resume_point(store: EventStore, encounter: str, source: str) -> tuple[float,
     )
 
 
+def replay_clock(speed: float, resume: tuple[float, float] | None) -> ReplayClock:
+    """The live clock of a replay: from now, or, resuming (`resume_point`), from the encounter's last event."""
+    return ReplayClock(time.time() if resume is None else resume[0], speed)
+
+
 def start_replay(
-    runtime: Any, source: str, speed: float, skip_s: float, clock: ReplayClock, after_t: float | None = None
+    runtime: Any,
+    source: str,
+    speed: float,
+    skip_s: float,
+    clock: ReplayClock,
+    resume: tuple[float, float] | None = None,
 ) -> ReplaySource:
-    """Feed `source`'s input events from `skip_s` on (or, resuming, those after source time `after_t`) into the
-    runtime's live encounter, source time `t` becoming `t + clock.t0 - start`; the mapping is logged first (an
-    `operator_action` "replay_started" by system) so a restart can go on where this one stopped."""
+    """Feed `source`'s input events from `skip_s` on (or, resuming, those after the source time `resume_point`
+    had reached) into the runtime's live encounter, source time `t` becoming `t + clock.t0 - start`; the mapping
+    is logged first (an `operator_action` "replay_started" by system) so a restart can go on where this one
+    stopped."""
+    after_t = None if resume is None else resume[1]
     if after_t is None:
         t0, anchor = first_time(runtime.store, source) + skip_s, clock.t0
         events: Iterator[StoredEvent] = (e for e in runtime.store.iter_encounter(source) if e.t >= t0)
@@ -95,8 +107,7 @@ def run(args: argparse.Namespace) -> int:
         resume = resume_point(probe, name, args.source)
     finally:
         probe.close()
-    clock = ReplayClock(time.time() if resume is None else resume[0], args.speed)
-    after_t = None if resume is None else resume[1]
+    clock = replay_clock(args.speed, resume)
     return serve(
         settings,
         name,
@@ -104,5 +115,5 @@ def run(args: argparse.Namespace) -> int:
         clock=clock,
         encounter_kind="replay",
         ticks=False,
-        on_started=lambda rt: start_replay(rt, args.source, args.speed, args.skip_s, clock, after_t),
+        on_started=lambda rt: start_replay(rt, args.source, args.speed, args.skip_s, clock, resume),
     )
